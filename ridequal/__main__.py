@@ -1,0 +1,5 @@
+"""``python -m ridequal`` is the ``ridequal`` command."""
+
+from ridequal.cli.main import main
+
+main()

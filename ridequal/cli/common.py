@@ -1,0 +1,132 @@
+"""Shared pieces of every command: exit codes, ``--json``/``--quiet``, progress on stderr, error lines.
+
+Conventions (docs/cli.md, shared conventions): ``--json`` prints exactly one JSON object on stdout and
+nothing else there; progress, warnings and logs go to stderr; ``--quiet`` silences progress.
+Exit codes: 0 success/compliant, 1 internal error, 2 usage or input error, 3 a criterion failed.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import click
+
+from ridequal._version import __version__
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_INPUT = 2
+EXIT_CRITERION_FAILED = 3
+
+CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+def _print_version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+    if not value or ctx.resilient_parsing:
+        return
+    click.echo(f"ridequal {__version__}")
+    ctx.exit(0)
+
+
+def _version_option() -> click.Option:
+    return click.Option(["--version"], is_flag=True, expose_value=False, is_eager=True,
+                        callback=_print_version, help="Show the version and exit.")
+
+
+class RidequalCommand(click.Command):
+    """A click command with ``-h/--help`` and ``--version``."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("context_settings", CONTEXT_SETTINGS)
+        super().__init__(*args, **kwargs)
+        self.params.append(_version_option())
+
+
+class RidequalGroup(click.Group):
+    """A click group whose sub-commands are :class:`RidequalCommand` and that has ``--version``."""
+
+    command_class = RidequalCommand
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("context_settings", CONTEXT_SETTINGS)
+        super().__init__(*args, **kwargs)
+        self.params.append(_version_option())
+
+
+RidequalGroup.group_class = RidequalGroup
+
+json_option = click.option("--json", "as_json", is_flag=True,
+                           help="Print exactly one JSON object on stdout and nothing else there.")
+quiet_option = click.option("--quiet", "-q", is_flag=True, help="Silence progress output on stderr.")
+
+
+def emit_json(obj) -> None:
+    """Print ``obj`` as one JSON object on stdout."""
+    from ridequal.io.jsonout import dumps
+
+    click.echo(dumps(obj))
+
+
+def warn(message: str) -> None:
+    """Print a warning line on stderr."""
+    click.echo(f"Warning: {message}", err=True)
+
+
+def info(message: str, quiet: bool = False) -> None:
+    """Print an informational line on stderr unless quiet."""
+    if not quiet:
+        click.echo(message, err=True)
+
+
+class Progress:
+    """A progress bar on stderr, usable as a callback ``progress(done, total)``.
+
+    Redraws at most 10 times a second; silent when ``quiet``. The library never prints: it calls the
+    callback it was given.
+    """
+
+    def __init__(self, label: str, quiet: bool = False, stream=None):
+        self.label = label
+        self.quiet = quiet
+        self.stream = stream or sys.stderr
+        self._last = 0.0
+        self._t0 = time.perf_counter()
+        self._done = False
+
+    def __call__(self, done: float, total: float) -> None:
+        if self.quiet:
+            return
+        now = time.perf_counter()
+        final = total > 0 and done >= total
+        if not final and now - self._last < 0.1:
+            return
+        self._last = now
+        frac = 0.0 if total <= 0 else min(max(done / total, 0.0), 1.0)
+        width = 30
+        filled = int(round(frac * width))
+        elapsed = now - self._t0
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}% "
+                          f"{elapsed:6.1f} s")
+        if final and not self._done:
+            self.stream.write("\n")
+            self._done = True
+        self.stream.flush()
+
+    def close(self) -> None:
+        if not self.quiet and not self._done:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._done = True
+
+
+def parse_float_list(text: str, name: str) -> list[float]:
+    """Parse ``"1,2.5,10"`` into floats; raises :class:`click.BadParameter` naming the option."""
+    try:
+        values = [float(v) for v in text.split(",") if v.strip() != ""]
+    except ValueError:
+        raise click.BadParameter(f"expected a comma-separated list of numbers, got {text!r}",
+                                 param_hint=name) from None
+    if not values:
+        raise click.BadParameter("expected at least one number", param_hint=name)
+    return values

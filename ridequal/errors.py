@@ -1,0 +1,65 @@
+"""The exception hierarchy.
+
+One root, :class:`RidequalError`; each subclass also derives from the matching builtin so that plain
+``except ValueError`` keeps working. The CLI turns every :class:`InputError` into one line
+``Error: <file>[:<line>]: <message>`` and exit code 2.
+"""
+
+from __future__ import annotations
+
+import os
+
+
+class RidequalError(Exception):
+    """Root of every error ridequal raises on purpose."""
+
+
+class InputError(RidequalError, ValueError):
+    """Bad user input: a file, a column, a value, an option.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what is expected.
+    file : str or os.PathLike, optional
+        The file concerned.
+    line : int, optional
+        1-based line number in that file.
+    column : str, optional
+        Column (CSV), key (TOML) or dataset (HDF5) concerned; named in the message.
+    """
+
+    def __init__(self, message: str, file: str | os.PathLike | None = None, line: int | None = None,
+                 column: str | None = None):
+        self.message = message
+        self.file = None if file is None else os.fspath(file)
+        self.line = line
+        self.column = column
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = ""
+        if self.file is not None:
+            where = self.file + (f":{self.line}" if self.line is not None else "") + ": "
+        elif self.line is not None:
+            where = f"line {self.line}: "
+        col = f"column '{self.column}': " if self.column else ""
+        return f"{where}{col}{self.message}"
+
+    def with_file(self, file: str | os.PathLike) -> "InputError":
+        """Return a copy that names ``file`` (when this error does not name one yet)."""
+        if self.file is not None:
+            return self
+        return type(self)(self.message, file=file, line=self.line, column=self.column)
+
+
+class DefinitionError(InputError):
+    """A definition file (vehicle, route, campaign TOML) is wrong: names the table and key."""
+
+
+class SimulationError(RidequalError, RuntimeError):
+    """The simulation could not proceed (diverged, left the track data, ...)."""
+
+
+class ModelError(RidequalError, RuntimeError):
+    """A model is used in a state it cannot be in (e.g. not assembled)."""

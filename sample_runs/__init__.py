@@ -1,0 +1,1 @@
+"""Bundled sample inputs: sample line, vehicles, records, campaigns, with the scripts that made them."""
