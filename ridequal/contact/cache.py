@@ -1,0 +1,122 @@
+"""Cache of contact tables: in memory (LRU) and on disk (``.npz`` in the user cache folder).
+
+Key: SHA-256 of both profiles' points and placement datum, every table parameter and the table
+format version (:data:`ridequal.contact.geometry.TABLE_VERSION`).  Disk folder:
+``$RIDEQUAL_CACHE_DIR``, else ``$XDG_CACHE_HOME/ridequal/contact``, else ``~/.cache/ridequal/contact``.
+Files are written atomically (:func:`ridequal.io.atomic.atomic_path`), so a concurrent or interrupted
+writer never leaves a truncated table; an unreadable cache file is ignored and rewritten.
+``RIDEQUAL_NO_CACHE=1`` disables both caches.
+"""
+
+from __future__ import annotations
+
+import collections
+import hashlib
+import json
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["cache_dir", "table_key", "cached_table", "TableCache"]
+
+
+def cache_dir() -> Path:
+    """The on-disk cache folder (not created here)."""
+    env = os.environ.get("RIDEQUAL_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg) if xdg else Path.home() / ".cache"
+    return base / "ridequal" / "contact"
+
+
+def _disabled() -> bool:
+    return os.environ.get("RIDEQUAL_NO_CACHE", "").strip() not in ("", "0")
+
+
+def table_key(wheel, rail, params: dict) -> str:
+    """Hex SHA-256 identifying a table."""
+    from ridequal.contact.geometry import TABLE_VERSION
+
+    h = hashlib.sha256()
+    h.update(f"ridequal-contact-table-v{TABLE_VERSION}".encode())
+    h.update(wheel.points_hash().encode())
+    h.update(rail.points_hash().encode())
+    h.update(json.dumps(params, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+class TableCache:
+    """A small thread-safe LRU of tables keyed by :func:`table_key`."""
+
+    def __init__(self, maxsize: int = 16):
+        self.maxsize = maxsize
+        self._d: collections.OrderedDict = collections.OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key):
+        with self._lock:
+            t = self._d.get(key)
+            if t is not None:
+                self._d.move_to_end(key)
+            return t
+
+    def put(self, key, table):
+        with self._lock:
+            self._d[key] = table
+            self._d.move_to_end(key)
+            while len(self._d) > self.maxsize:
+                self._d.popitem(last=False)
+
+    def clear(self):
+        with self._lock:
+            self._d.clear()
+
+
+MEMORY = TableCache()
+"""The process-wide in-memory table cache (tables are treated as read-only)."""
+
+
+def _load(path: Path):
+    from ridequal.contact.geometry import ContactTable
+
+    try:
+        with np.load(path, allow_pickle=False) as d:
+            return ContactTable.from_npz_dict({k: d[k] for k in d.files})
+    except Exception:  # noqa: BLE001 - a damaged cache entry is simply rebuilt
+        return None
+
+
+def _save(path: Path, table) -> None:
+    from ridequal.io.atomic import atomic_path
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **table.to_npz_dict())
+    except OSError:
+        pass  # a read-only or full cache folder must not stop the computation
+
+
+def cached_table(wheel, rail, params: dict, builder, *, memory: TableCache | None = None):
+    """Return the table for (wheel, rail, params) from memory, disk, or ``builder`` (then store)."""
+    if _disabled():
+        return builder(wheel, rail, **params)
+    mem = MEMORY if memory is None else memory
+    key = table_key(wheel, rail, params)
+    t = mem.get(key)
+    if t is not None:
+        return t
+    path = cache_dir() / f"{key[:32]}.npz"
+    if path.exists():
+        t = _load(path)
+        if t is not None:
+            mem.put(key, t)
+            return t
+    t = builder(wheel, rail, **params)
+    _save(path, t)
+    mem.put(key, t)
+    return t
