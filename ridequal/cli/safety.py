@@ -1,0 +1,161 @@
+"""``ridequal safety FILE``: running safety of a run file (HDF5) or a measured force CSV."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import click
+
+from ridequal.cli.common import (
+    EXIT_CRITERION_FAILED,
+    EXIT_OK,
+    Progress,
+    RidequalCommand,
+    emit_json,
+    info,
+    json_option,
+    quiet_option,
+)
+from ridequal.errors import InputError
+
+EPILOG = """\b
+Examples:
+  ridequal safety run.h5 --track line.csv
+  ridequal safety forces.csv --speed 85 --standard en14363-2016 --category coach --json
+  ridequal safety forces.csv --speed 120 --standard fra-238 --out results/
+Standards: en14363-2016, en14363-2005, fra-238, aar-xi, jnr, gbt5599-2019.
+Exit codes: 0 all criteria pass, 2 input error, 3 at least one criterion failed."""
+
+
+def _is_hdf5(path: Path) -> bool:
+    if path.suffix.lower() in (".h5", ".hdf5", ".hdf"):
+        return True
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(8) == b"\x89HDF\r\n\x1a\n"
+    except OSError:
+        return False
+
+
+def _load_track(path):
+    try:
+        from ridequal.track import read_track
+    except ImportError:
+        raise InputError("track files cannot be read: ridequal.track.read_track is not available in this "
+                         "installation", file=path) from None
+    return read_track(path)
+
+
+def _write_csv(path, rows, fields):
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in fields})
+
+
+CRITERIA_FIELDS = ["name", "where", "zone", "value", "limit", "margin", "pass", "unit", "bound", "statistic",
+                   "method", "n_sections", "worst_section", "s", "informative", "confidence", "clause"]
+EVENT_FIELDS = ["criterion", "where", "zone", "s", "s_start", "s_end", "length", "duration", "speed", "radius",
+                "cant_deficiency", "peak", "limit", "informative"]
+
+
+def _fmt(x, unit):
+    if x is None:
+        return "-"
+    if unit == "N":
+        return f"{x / 1e3:.2f} kN"
+    return f"{x:.3f}"
+
+
+@click.command("safety", cls=RidequalCommand, epilog=EPILOG)
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--standard", default="en14363-2016", show_default=True, help="Standard and edition.")
+@click.option("--category", default="coach", show_default=True, help="Vehicle category: coach, wagon or loco.")
+@click.option("--track", "track_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Track file: test zones and sections from its curves, radius and cant deficiency of events.")
+@click.option("--speed", type=float, default=None,
+              help="Fixed speed [km/h] of a force CSV without a speed column.")
+@click.option("--admissible-speed", type=float, default=None,
+              help="Speed [km/h] for the speed bands of the limits (default: the largest speed of the record).")
+@click.option("--q0", type=float, default=None, help="Static wheel force [kN] of every wheel (default: "
+              "the median of Q on straight track).")
+@click.option("--f0", type=float, default=None, help="Instability frequency [Hz] for the f0 ± 2 Hz band.")
+@click.option("--flange-angle", type=float, default=None, help="Flange angle [deg] for FRA's Nadal limit.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Folder for safety.json, criteria.csv, events.csv, sections.csv, safety.h5.")
+@json_option
+@quiet_option
+def safety(file: Path, standard, category, track_path, speed, admissible_speed, q0, f0, flange_angle, out_dir,
+           as_json, quiet):
+    """Running safety (Y/Q, ΣY, Qmax, quasi-static forces, instability, car body) of FILE.
+
+    FILE is a run file (HDF5: /wheels/Q, /wheels/Y, /s, /time) or a measured force CSV with a time or
+    distance column, columns per wheel such as 1L.Q, 1L.Y [N or kN] and a speed column (or --speed).
+    Without --track the record is evaluated as one section of unknown zone.
+    """
+    import numpy as np
+
+    from ridequal.safety import evaluate_safety, read_force_csv, read_run_forces, resolve_standard
+
+    resolve_standard(standard)  # fail early on an unknown standard, before reading big files
+    from ridequal.safety.evaluate import CATEGORIES
+
+    if category not in CATEGORIES:
+        raise InputError(f"unknown vehicle category {category!r}; expected one of {', '.join(CATEGORIES)}")
+    if not file.exists():
+        raise InputError("file not found", file=file)
+    for name, val in (("--speed", speed), ("--admissible-speed", admissible_speed), ("--q0", q0), ("--f0", f0)):
+        if val is not None and not val > 0:
+            raise click.BadParameter(f"must be positive, got {val:g}", param_hint=name)
+    if _is_hdf5(file):
+        if speed is not None:
+            raise click.BadParameter("a run file has its own speed; use --admissible-speed for the speed bands",
+                                     param_hint="--speed")
+        rec = read_run_forces(file)
+    else:
+        rec = read_force_csv(file, speed=None if speed is None else speed / 3.6)
+    track = _load_track(track_path) if track_path is not None else None
+    prog = Progress("safety", quiet=quiet or as_json)
+    Q0 = None if q0 is None else np.full(len(rec.labels), q0 * 1e3)
+    result = evaluate_safety(rec, standard=standard, category=category, track=track,
+                             speed=None if admissible_speed is None else admissible_speed / 3.6, Q0=Q0, f0=f0,
+                             flange_angle=flange_angle, progress=prog)
+    prog.close()
+    d = result.to_dict()
+    d["file"] = str(file)
+    d["track"] = None if track_path is None else str(track_path)
+    if out_dir is not None:
+        from ridequal.io.atomic import StagedDir
+        from ridequal.io.jsonout import dumps
+        from ridequal.safety import write_safety_group
+
+        with StagedDir(out_dir, last=("safety.json",)) as stage:
+            _write_csv(stage.path / "criteria.csv", d["criteria"], CRITERIA_FIELDS)
+            _write_csv(stage.path / "events.csv", d["events"], EVENT_FIELDS)
+            _write_csv(stage.path / "sections.csv", d["sections"],
+                       ["index", "s_start", "s_end", "zone", "radius", "transition", "short"])
+            write_safety_group(stage.path / "safety.h5", result)
+            (stage.path / "safety.json").write_text(dumps(d, indent=1), encoding="utf-8")
+    if as_json:
+        emit_json(d)
+    else:
+        lines = [f"Running safety: {result.standard} ({'edition ' + result.edition + ', ' if result.edition else ''}"
+                 f"category {result.category}), speed bands at {result.speed * 3.6:.1f} km/h "
+                 f"({result.speed:.2f} m/s)", f"file: {file}"]
+        lines.append(f"{'criterion':<18}{'where':<7}{'zone':<9}{'value':>13}{'limit':>13}{'margin':>13}  verdict")
+        for c in d["criteria"]:
+            verdict = ("pass" if c["pass"] else "FAIL") + (" (info)" if c["informative"] else "")
+            lines.append(f"{c['name']:<18}{c['where']:<7}{c['zone']:<9}{_fmt(c['value'], c['unit']):>13}"
+                         f"{_fmt(c['limit'], c['unit']):>13}{_fmt(c['margin'], c['unit']):>13}  {verdict}"
+                         f"  [{c['confidence']}]")
+        lines.append(f"events (exceedances of a limit by the processed series): {len(d['events'])}")
+        for n in d["notes"]:
+            lines.append(f"note: {n}")
+        lines.append("RESULT: " + ("all criteria pass" if result.passed else
+                                   f"{len(result.failed)} criterion verdict(s) FAIL"))
+        click.echo("\n".join(lines))
+        if out_dir is not None:
+            info(f"wrote {out_dir}/safety.json, criteria.csv, events.csv, sections.csv, safety.h5", quiet)
+    return EXIT_OK if result.passed else EXIT_CRITERION_FAILED
