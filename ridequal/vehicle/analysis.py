@@ -1,0 +1,578 @@
+"""Analyses of an assembled vehicle: static equilibrium, modes, frequency response.
+
+The linearised wheel–rail terms used here (creep forces from Kalker's linear theory with conicity λ,
+an optional gravitational stiffness, vertical contact rigid or a linearised Hertz spring) belong to the
+*linear* model of this module only; the simulator uses its own non-linear contact.
+
+Linear creep per wheel: longitudinal F_x = −f11·ξ_x, lateral F_y = −f22·ξ_y, f_ii = G·a·b·c_ii (spin
+terms f23, f33 neglected). With both wheels of a wheelset (b0 = half the contact-point distance, r0 the
+rolling radius, V the speed, u_y the lateral track input) this gives, on the wheelset's DOFs::
+
+    x:    −(2 f11 / V)·ẋ                                    (spin speed held constant: spin is no DOF)
+    y:    −2 f22·(ẏ / V − ψ) − k_grav·(y − u_y)
+    yaw:  −2 f11·b0·(b0·ψ̇ / V + λ·(y − u_y) / r0)
+
+References
+----------
+.. [1] J. J. Kalker, "On the rolling contact of two elastic bodies in the presence of dry friction",
+   thesis, Delft, 1967 (linear theory, coefficients c11, c22).
+.. [2] A. H. Wickens, "Fundamentals of rail vehicle dynamics", Swets & Zeitlinger, 2003, ch. 2–3
+   (linearised wheelset equations; the critical speed of a restrained wheelset).
+.. [3] K. L. Johnson, "Contact Mechanics", Cambridge University Press, 1985, §3.5, §4.2 (Hertz).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ridequal.errors import InputError, ModelError
+from ridequal.vehicle.components import DIRECTIONS, MOTION_WORDS
+
+#: Young's modulus of wheel and rail steel [Pa] and Poisson's ratio (used for G = E / (2 (1 + ν))).
+E_STEEL = 2.1e11
+NU_STEEL = 0.28
+#: Kalker's coefficients for a circular contact patch, ν = 0.25 (reference/vehicle.md §3, tag [M]), for
+#: reference; the default creep coefficients use Kalker's table for the actual patch ratio a/b and ν
+#: (``ridequal.contact.creep.kalker_coefficients``, Kalker 1990 Table E.3).
+KALKER_C11 = 4.12
+KALKER_C22 = 3.67
+#: Transverse radius of the rail head crown [m] (UIC60 / 60E1: 300 mm, EN 13674-1).
+RAIL_CROWN_RADIUS = 0.300
+
+CONTACTS = ("rigid", "hertz")
+INPUTS = ("vertical", "lateral")
+
+
+# ---------------------------------------------------------------------------- contact constants
+@dataclass
+class HertzPatch:
+    """Hertz contact under normal load Q: semi-axes a (rolling direction), b (lateral) [m], approach
+    δ [m], tangent stiffness dQ/dδ = 1.5·Q/δ [N/m]."""
+
+    Q: float
+    a: float
+    b: float
+    delta: float
+    stiffness: float
+
+
+def _elliptic_KE(m: float) -> tuple[float, float]:
+    """Complete elliptic integrals K(m), E(m) (parameter m = e²) by the arithmetic-geometric mean."""
+    a, b, c = 1.0, math.sqrt(1.0 - m), math.sqrt(m)
+    acc, w = 0.5 * c * c, 0.5
+    for _ in range(60):
+        a, b, c = 0.5 * (a + b), math.sqrt(a * b), 0.5 * (a - b)
+        w *= 2.0
+        acc += w * c * c
+        if abs(c) < 1e-17:
+            break
+    K = math.pi / (2.0 * a)
+    return K, K * (1.0 - acc)
+
+
+def hertz_patch(Q: float, r_wheel: float, r_rail: float = RAIL_CROWN_RADIUS, *, E: float = E_STEEL,
+                nu: float = NU_STEEL) -> HertzPatch:
+    """Hertz contact of a conical wheel (radius ``r_wheel`` in the rolling direction, flat across) on a
+    rail head of crown radius ``r_rail`` (straight along the track), both of the same steel.
+
+    Solved exactly: with the gap A·x² + B·y² (A = 1/(2 r_wheel), B = 1/(2 r_rail)), the ellipse of
+    semi-axes a ≥ b along the smaller curvature has e² = 1 − b²/a² from
+    B/A = ((a/b)²·E(e) − K(e)) / (K(e) − E(e)) (bisection), then s = A·e²/(K − E) = 3Q/(2π a³ E*),
+    δ = s·a²·K(e), E* = E / (2 (1 − ν²)).
+
+    Parameters
+    ----------
+    Q : float
+        Normal load [N], > 0.
+    r_wheel, r_rail : float
+        Rolling radius and rail crown radius [m].
+    E, nu : float
+        Young's modulus [Pa] and Poisson's ratio [-] of both bodies.
+
+    Returns
+    -------
+    HertzPatch
+        ``a`` along the rolling direction, ``b`` lateral [m], approach ``delta`` [m], tangent stiffness.
+
+    References
+    ----------
+    .. [1] K. L. Johnson, "Contact Mechanics", Cambridge University Press, 1985, §3.5 (elliptical
+       Hertz pressure) and §4.2 (general profiles).
+    """
+    if not Q > 0:
+        raise ModelError(f"Hertz contact needs a positive normal load, got {Q} N")
+    Ax, By = 0.5 / float(r_wheel), 0.5 / float(r_rail)
+    A, B = min(Ax, By), max(Ax, By)
+    target = B / A
+    if target - 1.0 < 1e-12:
+        m, s = 0.0, 4.0 * A / math.pi
+        K = math.pi / 2.0
+    else:
+        def ratio(mm):
+            k, e = _elliptic_KE(mm)
+            return ((1.0 / (1.0 - mm)) * e - k) / (k - e)
+
+        lo, hi = 1e-12, 1.0 - 1e-15
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if ratio(mid) < target:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo < 1e-15:
+                break
+        m = 0.5 * (lo + hi)
+        K, Ee = _elliptic_KE(m)
+        s = A * m / (K - Ee)
+    Es = E / (2.0 * (1.0 - nu * nu))
+    major = (3.0 * Q / (2.0 * math.pi * Es * s)) ** (1.0 / 3.0)
+    minor = major * math.sqrt(1.0 - m)
+    delta = s * major * major * K
+    a, b = (major, minor) if Ax <= By else (minor, major)
+    return HertzPatch(float(Q), a, b, delta, 1.5 * Q / delta)
+
+
+def creep_coefficients(Q: float, r_wheel: float, r_rail: float = RAIL_CROWN_RADIUS, *, E: float = E_STEEL,
+                       nu: float = NU_STEEL, c11: float | None = None, c22: float | None = None):
+    """Kalker's linear creep coefficients f11 (longitudinal), f22 (lateral) of one wheel [N].
+
+    ``f_ii = G·a·b·c_ii`` with G = E / (2 (1 + ν)), a, b the Hertz semi-axes (:func:`hertz_patch`) and
+    c11, c22 from Kalker's table for the patch ratio a/b and ν (unless given).
+
+    References
+    ----------
+    .. [1] J. J. Kalker, "Three-dimensional elastic bodies in rolling contact", Kluwer, 1990, Table E.3
+       (via :func:`ridequal.contact.creep.kalker_coefficients`).
+    """
+    p = hertz_patch(Q, r_wheel, r_rail, E=E, nu=nu)
+    G = E / (2.0 * (1.0 + nu))
+    if c11 is None or c22 is None:
+        from ridequal.contact.creep import kalker_coefficients
+
+        t11, t22, _t23 = kalker_coefficients(p.a / p.b, nu)
+        c11 = float(t11[0]) if c11 is None else c11
+        c22 = float(t22[0]) if c22 is None else c22
+    return G * p.a * p.b * c11, G * p.a * p.b * c22
+
+
+# ---------------------------------------------------------------------------- the linear model
+@dataclass
+class InputChannel:
+    """A unit track input acting at longitudinal position ``x`` [m]: generalised force
+    ``(k + iω c − ω² m)·u`` on the free DOFs for an input displacement u."""
+
+    x: float
+    k: np.ndarray
+    c: np.ndarray
+    m: np.ndarray
+    source: str
+
+
+@dataclass
+class LinearModel:
+    """The vehicle with its linearised wheel–rail terms, on the free DOFs (prescribed ones removed)."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    dof_names: list
+    free: np.ndarray
+    prescribed: list
+    inputs: dict
+    series: list
+    speed: float | None
+    contact: str
+    creep: dict = field(default_factory=dict)
+
+
+def _check_speed(speed):
+    if speed is None:
+        return None
+    v = float(speed)
+    if not (math.isfinite(v) and v > 0):
+        raise InputError(f"speed must be > 0 m/s, got {speed!r}", column="speed")
+    return v
+
+
+def linear_model(assembly, speed: float | None = None, conicity: float | None = None,
+                 creep_coefficients: tuple | dict | None = None, contact: str = "rigid",
+                 gravitational_stiffness: float = 0.0) -> LinearModel:
+    """Linearised vehicle + wheel–rail model.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    speed : float, optional
+        Running speed [m/s]; with a speed the creep terms are included (then ``conicity`` is required).
+    conicity : float, optional
+        Equivalent conicity λ [-], the same for every wheelset.
+    creep_coefficients : (f11, f22) or dict wheelset name → (f11, f22), optional
+        Per wheel [N]; default from Hertz/Kalker at each wheelset's static load (:func:`creep_coefficients`).
+    contact : {"rigid", "hertz"}
+        Vertical contact: "rigid" prescribes each wheelset's z and roll to follow the rails; "hertz" puts a
+        linearised Hertz spring under each wheel at its static load.
+    gravitational_stiffness : float
+        Lateral gravitational stiffness per wheelset [N/m] (0 for a pure cone).
+    """
+    if contact not in CONTACTS:
+        raise InputError(f"contact must be one of {', '.join(CONTACTS)}, got {contact!r}", column="contact")
+    V = _check_speed(speed)
+    if V is not None and conicity is None:
+        raise InputError("conicity is required when a speed is given (creep terms)", column="conicity")
+    if conicity is not None and not (math.isfinite(float(conicity)) and float(conicity) >= 0):
+        raise InputError(f"conicity must be >= 0, got {conicity!r}", column="conicity")
+    n = assembly.ndof
+    M = assembly.M.copy()
+    C = assembly.C.copy()
+    K = assembly.K.copy()
+    # linearised table elements (tangent at zero; 0 inside a clearance)
+    for row in assembly.nonlinear:
+        s = row.element.slope_at_zero() if row.element is not None else 0.0
+        if s:
+            (K if row.kind == "displacement" else C)[:] += s * np.outer(row.jac, row.jac)
+    for row in assembly.custom:
+        el = row.element
+        if el.tangent_stiffness:
+            K += el.tangent_stiffness * np.outer(row.jac, row.jac)
+        if el.tangent_damping:
+            C += el.tangent_damping * np.outer(row.jac, row.jac)
+    inputs = {"vertical": [], "lateral": []}
+    # rail points
+    for j, label in enumerate(assembly.rail_labels):
+        x = float(assembly.rail_positions[j, 0])
+        for name, comp in (("lateral", 1), ("vertical", 2)):
+            col = 3 * j + comp
+            kv, cv = assembly.K_rail[:, col], assembly.C_rail[:, col]
+            if np.any(kv) or np.any(cv):
+                inputs[name].append(InputChannel(x, kv.copy(), cv.copy(), np.zeros(n), f"rail point {label}"))
+    if assembly.wheelsets and not assembly.has_static_equilibrium:
+        raise InputError(f"vehicle '{assembly.vehicle_name}': {assembly._static_error}", file=assembly.source)
+    loads = assembly.static_wheel_loads() if assembly.wheelsets else {}
+    prescribed: list[int] = []
+    creep_used = {}
+    memo: dict = {}  # pure functions of (what, Q0, r0): computed once per distinct wheelset load
+
+    def once(what, fn, Q0, r0):
+        key = (what, Q0, r0)
+        if key not in memo:
+            memo[key] = fn(Q0, r0)
+        return memo[key]
+
+    for ws in assembly.wheelsets:
+        Q0 = 0.5 * (loads[f"{ws.index}L"] + loads[f"{ws.index}R"])
+        iz, iroll = ws.dof["z"], ws.dof["roll"]
+        if contact == "rigid":
+            if iz >= 0:
+                prescribed.append(iz)
+                inputs["vertical"].append(InputChannel(ws.x, -K[:, iz].copy(), -C[:, iz].copy(),
+                                                       -M[:, iz].copy(), f"{ws.name} rigid contact"))
+            if iroll >= 0:
+                prescribed.append(iroll)
+        else:
+            kH = once("hertz", hertz_patch, Q0, ws.r0).stiffness
+            kv = np.zeros(n)
+            for side in (1.0, -1.0):
+                g = assembly.point_jacobian(ws.name, [0.0, side * ws.b0, -ws.h])[2]
+                K += kH * np.outer(g, g)
+                kv += kH * g
+            inputs["vertical"].append(InputChannel(ws.x, kv, np.zeros(n), np.zeros(n), f"{ws.name} Hertz"))
+        if V is None:
+            continue
+        if creep_coefficients is None:
+            f11, f22 = once("creep", globals()["creep_coefficients"], Q0, ws.r0)
+        elif isinstance(creep_coefficients, dict):
+            f11, f22 = creep_coefficients[ws.name]
+        else:
+            f11, f22 = creep_coefficients
+        creep_used[ws.name] = (float(f11), float(f22))
+        lam, b0, r0 = float(conicity), ws.b0, ws.r0
+        ix, iy, iyaw = ws.dof["x"], ws.dof["y"], ws.dof["yaw"]
+        kl = np.zeros(n)
+        if ix >= 0:
+            C[ix, ix] += 2.0 * f11 / V
+        if iy >= 0:
+            C[iy, iy] += 2.0 * f22 / V
+            K[iy, iy] += gravitational_stiffness
+            kl[iy] += gravitational_stiffness
+            if iyaw >= 0:
+                K[iy, iyaw] += -2.0 * f22
+        if iyaw >= 0:
+            C[iyaw, iyaw] += 2.0 * f11 * b0 * b0 / V
+            if iy >= 0:
+                K[iyaw, iy] += 2.0 * f11 * b0 * lam / r0
+                kl[iyaw] += 2.0 * f11 * b0 * lam / r0
+        if np.any(kl):
+            inputs["lateral"].append(InputChannel(ws.x, kl, np.zeros(n), np.zeros(n), f"{ws.name} creep"))
+    free = np.array([i for i in range(n) if i not in set(prescribed)], dtype=int)
+    sel = np.ix_(free, free)
+    for name in inputs:
+        inputs[name] = [InputChannel(ch.x, ch.k[free], ch.c[free], ch.m[free], ch.source)
+                        for ch in inputs[name]]
+    series = [(row.jac[free], row.stiffness, row.damping, row.name) for row in assembly.series]
+    return LinearModel(M[sel], C[sel], K[sel], [assembly.dof_names[i] for i in free], free,
+                       [assembly.dof_names[i] for i in prescribed], inputs, series, V, contact, creep_used)
+
+
+def state_matrix(assembly, speed: float | None = None, conicity: float | None = None,
+                 creep_coefficients=None, contact: str = "rigid", gravitational_stiffness: float = 0.0):
+    """First-order state matrix A of the linear model: ``ẋ = A x`` with x = (q_free, q̇_free, e_series).
+
+    Returns
+    -------
+    A : ndarray (2 n + n_series, 2 n + n_series)
+    state_names : list of str
+    model : LinearModel
+    """
+    lm = linear_model(assembly, speed, conicity, creep_coefficients, contact, gravitational_stiffness)
+    n = lm.M.shape[0]
+    ns = len(lm.series)
+    Minv = np.diag(1.0 / np.diag(lm.M)) if np.allclose(lm.M, np.diag(np.diag(lm.M))) else np.linalg.inv(lm.M)
+    Ks = lm.K.copy()
+    B = np.zeros((n, ns))
+    S = np.zeros((ns, n))
+    for j, (jac, k, c, _name) in enumerate(lm.series):
+        Ks += k * np.outer(jac, jac)
+        B[:, j] = k * jac
+        S[j] = (k / c) * jac
+    A = np.zeros((2 * n + ns, 2 * n + ns))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = -Minv @ Ks
+    A[n:2 * n, n:2 * n] = -Minv @ lm.C
+    A[n:2 * n, 2 * n:] = Minv @ B
+    A[2 * n:, :n] = S
+    A[2 * n:, 2 * n:] = -np.diag([k / c for (_j, k, c, _n) in lm.series]) if ns else np.zeros((0, 0))
+    names = lm.dof_names + [d + "_dot" for d in lm.dof_names] + [f"{s[3]}.e" for s in lm.series]
+    return A, names, lm
+
+
+@dataclass
+class Mode:
+    """One mode: natural frequency |λ|/2π [Hz], damping ratio −Re λ/|λ|, dominant-motion label,
+    eigenvalue λ [1/s], damped frequency Im λ/2π [Hz], and the share of kinetic energy per DOF."""
+
+    freq_hz: float
+    damping_ratio: float
+    label: str
+    eigenvalue: complex
+    damped_freq_hz: float
+    energy: dict = field(repr=False, default_factory=dict)
+    kind: str = "oscillatory"
+
+    def to_dict(self) -> dict:
+        return {"freq_hz": float(self.freq_hz), "damping_ratio": float(self.damping_ratio), "label": self.label}
+
+
+def _label(names, energy, speed, kind, shape=None):
+    """Dominant-motion label: the body and direction with the largest kinetic-energy share, other
+    directions of that body with >= 30 % of it, and — when bodies of the same kind (bogie1, bogie2)
+    share the top direction with >= 80 % of its energy — all of them with their relative phase."""
+    order = np.argsort(energy)[::-1]
+    top = names[order[0]]
+    body, d1 = top.split(".")
+    dirs = [d1]
+    for i in order[1:4]:
+        b, d = names[i].split(".")
+        if b == body and energy[i] > 0.3 * energy[order[0]]:
+            dirs.append(d)
+    dirs = [d for d in DIRECTIONS if d in dirs]
+    words = "/".join(MOTION_WORDS[d] for d in dirs)
+    family = body.rstrip("0123456789")
+    partners = []
+    if family != body and shape is not None:
+        for i in order[1:]:
+            b, d = names[i].split(".")
+            if d == d1 and b != body and b.rstrip("0123456789") == family and energy[i] >= 0.8 * energy[order[0]]:
+                partners.append(i)
+    if partners:
+        group = sorted([order[0]] + partners, key=lambda i: names[i])
+        bodies = "+".join(names[i].split(".")[0] for i in group)
+        phase = ""
+        if len(group) == 2:
+            same = (shape[group[0]] * np.conj(shape[group[1]])).real > 0
+            phase = " in phase" if same else " anti-phase"
+        label = f"{bodies} {words}{phase}"
+    else:
+        label = f"{body} {words}"
+    if kind == "rigid-body":
+        label += " (rigid-body)"
+    elif kind == "real":
+        label += " (overdamped)"
+    elif speed is not None and body.startswith("wheelset") and ({"y", "yaw"} & set(dirs)):
+        label += " (kinematic)"
+    return label
+
+
+def modes(assembly, speed: float | None = None, conicity: float | None = None, creep_coefficients=None,
+          contact: str = "rigid", gravitational_stiffness: float = 0.0) -> list[Mode]:
+    """Eigenvalues of the linearised model as modes sorted by natural frequency.
+
+    Complex pairs give one mode each (natural frequency |λ|/2π, damping ratio −Re λ/|λ|); real
+    eigenvalues (over-damped motions, first-order series states) give one mode each with damping ratio
+    ±1; zero eigenvalues (free rigid-body motions) are paired into rigid-body modes of frequency 0. The
+    label names the body and motion with the largest share of kinetic energy (plus motions of the same
+    body with at least 30 % of it), e.g. "carbody bounce", "bogie1 pitch",
+    "wheelset2 lateral/yaw (kinematic)".
+
+    Parameters are those of :func:`linear_model`.
+    """
+    A, _names, lm = state_matrix(assembly, speed, conicity, creep_coefficients, contact,
+                                 gravitational_stiffness)
+    n = lm.M.shape[0]
+    w, V = np.linalg.eig(A)
+    scale = max(1.0, float(np.abs(w).max()) if w.size else 1.0)
+    mdiag = np.diag(lm.M)
+    out: list[Mode] = []
+    zeros = []
+    for i, lam in enumerate(w):
+        mag = abs(lam)
+        if mag < 1e-7 * scale:
+            zeros.append(i)
+            continue
+        if lam.imag < -1e-9 * mag:
+            continue  # the conjugate of a pair
+        vq = V[:n, i]
+        en = mdiag * np.abs(vq) ** 2
+        if en.sum() <= 0:  # a series-element state only
+            en = np.abs(V[:n, i]) + 1e-300
+        en = en / en.sum()
+        real = abs(lam.imag) <= 1e-9 * mag
+        kind = "real" if real else "oscillatory"
+        zeta = float(-lam.real / mag)
+        if real:
+            zeta = 1.0 if lam.real < 0 else -1.0
+        out.append(Mode(mag / (2 * math.pi), zeta, _label(lm.dof_names, en, lm.speed, kind, vq), complex(lam),
+                        abs(lam.imag) / (2 * math.pi), dict(zip(lm.dof_names, en.tolist(), strict=True)), kind))
+    # zero eigenvalues: pair them (a free motion without damping has a double zero root; with damping
+    # one zero and one real root). Label them by the whole-vehicle rigid motions the stiffness leaves free.
+    n_rigid = (len(zeros) + 1) // 2
+    rigid = _free_rigid_motions(assembly, lm)
+    for j in range(n_rigid):
+        if len(rigid) == n_rigid:
+            out.append(Mode(0.0, 0.0, f"vehicle {rigid[j]} (rigid-body)", 0j, 0.0, {}, "rigid-body"))
+            continue
+        i = zeros[min(2 * j, len(zeros) - 1)]
+        vq = V[:n, i]
+        en = mdiag * np.abs(vq) ** 2
+        en = en / max(en.sum(), 1e-300)
+        out.append(Mode(0.0, 0.0, _label(lm.dof_names, en, lm.speed, "rigid-body"), 0j, 0.0,
+                        dict(zip(lm.dof_names, en.tolist(), strict=True)), "rigid-body"))
+    out.sort(key=lambda m: (m.freq_hz, m.label))
+    return out
+
+
+def _free_rigid_motions(assembly, lm) -> list[str]:
+    """Whole-vehicle rigid motions (translation, rotation about the car-body centre at rail level) that
+    the linear model's stiffness leaves free, as plain words."""
+    out = []
+    scale = max(float(np.abs(lm.K).max()), 1.0)
+    for k, d in enumerate(DIRECTIONS):
+        t = np.zeros(3)
+        th = np.zeros(3)
+        (t if k < 3 else th)[k % 3] = 1.0
+        q = np.zeros(assembly.ndof)
+        for b in assembly.bodies:
+            cog = np.array([b.x, 0.0, b.h])
+            v = np.concatenate([t + np.cross(th, cog), th])
+            for i, dd in enumerate(DIRECTIONS):
+                if b.dof[dd] >= 0:
+                    q[b.dof[dd]] = v[i]
+        r = q[lm.free]
+        if not np.any(r):
+            continue
+        if np.abs(lm.K @ r).max() < 1e-9 * scale * max(np.abs(r).max(), 1.0):
+            out.append(MOTION_WORDS[d] if d != "z" else "vertical")
+    return out
+
+
+# ---------------------------------------------------------------------------- frequency response
+@dataclass
+class FrequencyResponse:
+    """Complex transmissibility from a unit rail input (displacement, at the car-body centre's position)
+    to the displacement of a floor point in car-body axes x, y, z (= the acceleration ratio)."""
+
+    freqs: np.ndarray
+    H: np.ndarray
+    point: str
+    position: np.ndarray
+    input: str
+    speed: float
+    contact: str
+
+    def magnitude(self, axis: str | int) -> np.ndarray:
+        i = "xyz".index(axis) if isinstance(axis, str) else int(axis)
+        return np.abs(self.H[:, i])
+
+
+def frequency_response(assembly, point, freqs, input: str = "vertical", speed: float | None = None,
+                       conicity: float | None = None, creep_coefficients=None, contact: str = "rigid",
+                       gravitational_stiffness: float = 0.0) -> FrequencyResponse:
+    """Frequency response from vertical or lateral rail input to a floor point.
+
+    Both rails move together (vertical: level; lateral: alignment) by u(s). The input reaches each
+    wheelset (or rail point) at its own position x, so wheelset k sees u(t + x_k/V): the response
+    is ``H(ω) = T Z(ω)⁻¹ Σ_k (k_k + iω c_k − ω² m_k)·exp(iω x_k / V)`` with
+    ``Z = −ω² M + iω C + K`` (plus each series spring–damper as k·iωc/(k + iωc)). The phase reference is
+    the input at the car-body centre; the time delays between wheelsets give the geometric filtering
+    (e.g. zeros of bounce at wavelengths 2·(2·9.5 m)/(2n+1) for the coach's bogie spacing).
+
+    Parameters
+    ----------
+    point : str or int
+        Floor point label (``"P1"``) or index.
+    freqs : array_like
+        Frequencies [Hz].
+    input : {"vertical", "lateral"}
+    speed : float
+        [m/s], required (time delays; creep).
+    conicity, creep_coefficients, contact, gravitational_stiffness
+        As :func:`linear_model`; a lateral input needs the creep terms (conicity).
+    """
+    if input not in INPUTS:
+        raise InputError(f"input must be one of {', '.join(INPUTS)}, got {input!r}", column="input")
+    V = _check_speed(speed)
+    if V is None:
+        raise InputError("a speed is needed for the frequency response (time delays between wheelsets)",
+                         column="speed")
+    if input == "lateral" and assembly.wheelsets and conicity is None:
+        raise InputError("a lateral rail input acts through the creep forces: give a conicity",
+                         column="conicity")
+    if isinstance(point, (int, np.integer)):
+        ip = int(point)
+        if not 0 <= ip < len(assembly.floor_labels):
+            raise InputError(f"floor point index {ip} out of range", column="point")
+    else:
+        if point not in assembly.floor_labels:
+            raise InputError(f"unknown floor point {point!r}; the floor points are "
+                             f"{', '.join(assembly.floor_labels) or '(none)'}", column="point")
+        ip = assembly.floor_labels.index(point)
+    f = np.atleast_1d(np.asarray(freqs, dtype=float))
+    if np.any(~np.isfinite(f)) or np.any(f < 0):
+        raise InputError("frequencies must be finite and >= 0 Hz", column="freqs")
+    use_creep = conicity is not None and bool(assembly.wheelsets)
+    lm = linear_model(assembly, V if use_creep else None, conicity if use_creep else None,
+                      creep_coefficients, contact, gravitational_stiffness)
+    T = assembly.floor_jacobian[ip][:, lm.free]
+    chans = lm.inputs[input]
+    H = np.zeros((f.size, 3), dtype=complex)
+    for i, fi in enumerate(f):
+        w = 2 * math.pi * fi
+        Z = -w * w * lm.M + 1j * w * lm.C + lm.K
+        for jac, k, c, _n in lm.series:
+            Z = Z + (k * 1j * w * c / (k + 1j * w * c)) * np.outer(jac, jac)
+        F = np.zeros(lm.M.shape[0], dtype=complex)
+        for ch in chans:
+            F += (ch.k + 1j * w * ch.c - w * w * ch.m) * np.exp(1j * w * ch.x / V)
+        X = np.linalg.solve(Z, F) if fi > 0 or np.linalg.matrix_rank(Z) == Z.shape[0] else \
+            np.linalg.lstsq(Z, F, rcond=None)[0]
+        H[i] = T @ X
+    return FrequencyResponse(f, H, assembly.floor_labels[ip], assembly.floor_positions[ip].copy(), input, V,
+                             contact)
+
+
+def static_equilibrium(assembly):
+    """The static equilibrium on straight level track (:class:`~ridequal.vehicle.assembly.StaticEquilibrium`):
+    wheel loads Q0 per wheel [N], every element's deflection [m, rad] and force [N, N·m]."""
+    return assembly.static
