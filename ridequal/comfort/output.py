@@ -1,0 +1,161 @@
+"""Outputs of the comfort evaluation: text table, CSV tables, the Cc(t) figure and the /comfort HDF5 group.
+
+The /comfort group (written into an open run file by :func:`write_comfort_group`)::
+
+    /comfort                      attrs: summary (JSON text of ComfortResult.to_dict()), weighting_set,
+                                         standard, scale, scale_source, fs
+    /comfort/block_time           (n_blocks,) [s]   end time of each 5 s block
+    /comfort/cc_time              (n_cc,) [s]       end time of each Cc window
+    /comfort/labels               (n_points,)       point labels
+    /comfort/block_rms            (n_points, 3, n_blocks) [m/s^2]  5 s r.m.s., axes x, y, z (NaN: not measured)
+    /comfort/cc                   (n_points, 3, n_cc) [m/s^2]      continuous comfort Cc_x, Cc_y, Cc_z
+"""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+from ridequal.io.jsonout import dumps
+
+
+def _fmt(v, nd=3):
+    if v is None:
+        return "-"
+    if isinstance(v, str):
+        return v
+    return f"{v:.{nd}f}"
+
+
+def format_table(result) -> str:
+    """Plain-text table, one row per floor point (and the zones below)."""
+    d = result.to_dict()
+    lines = [f"EN 12299 comfort ({d['standard']}), weighting set {d['weighting_set']} "
+             f"({d['weighting_standard']}), fs = {d['fs']:g} Hz",
+             f"scale: {d['scale']} - {d['scale_source']} [{d['scale_confidence']}]",
+             f"evaluated {d['evaluated']['t_start']:.1f} .. {d['evaluated']['t_end']:.1f} s "
+             f"({d['evaluated']['n_blocks']} blocks of {d['block_length']:g} s); first "
+             f"{d['settling']['discarded_s']:g} s discarded (filter settling "
+             f"{d['settling']['settling_time_s']:.2f} s); {d['trailing_unused_s']:.2f} s trailing unused", ""]
+    hdr = ["point", "N_MV", "N_MVx", "N_MVy", "N_MVz", "a_xp95", "a_yp95", "a_zp95", "a_x_rms", "a_y_rms",
+           "a_z_rms", "N_VD", "N_VA", "class"]
+    rows = [hdr]
+    for lb, p in d["points"].items():
+        rows.append([lb] + [_fmt(p.get(k)) for k in hdr[1:-1]] + [p["class"] or "-"])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(hdr))]
+    for r in rows:
+        lines.append("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths, strict=True))))
+    lines.append("")
+    lines.append("zones (N_MV per zone; * = incomplete zone):")
+    for lb, p in d["points"].items():
+        z = ", ".join(f"{q['t_start']:.0f}-{q['t_end']:.0f} s: {q['N_MV']:.3f}{'' if q['complete'] else '*'}"
+                      for q in p["zones"])
+        lines.append(f"  {lb}: {z}")
+    return "\n".join(lines)
+
+
+def write_tables(result, folder) -> list:
+    """Write ``comfort_points.csv``, ``comfort_zones.csv``, ``comfort_blocks.csv``, ``comfort_cc.csv``."""
+    from pathlib import Path
+
+    folder = Path(folder)
+    d = result.to_dict()
+    keys = ["N_MV", "N_MVx", "N_MVy", "N_MVz", "a_xp95", "a_yp95", "a_zp95", "a_x_rms", "a_y_rms", "a_z_rms",
+            "a_xp50", "a_yp50", "a_zp50", "N_VD", "N_VA", "class", "class_N_VD", "class_N_VA"]
+    out = []
+    with open(folder / "comfort_points.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["point"] + keys)
+        for lb, p in d["points"].items():
+            w.writerow([lb] + [_csv(p.get(k)) for k in keys])
+    out.append(folder / "comfort_points.csv")
+    zkeys = ["index", "t_start", "t_end", "n_blocks", "complete"] + keys[:13] + ["N_VD", "N_VA", "class"]
+    with open(folder / "comfort_zones.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["point"] + zkeys)
+        for lb, p in d["points"].items():
+            for z in p["zones"]:
+                w.writerow([lb] + [_csv(z.get(k)) for k in zkeys])
+    out.append(folder / "comfort_zones.csv")
+    labels = list(result.points)
+    with open(folder / "comfort_blocks.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_end"] + [f"{lb}.{a}" for lb in labels for a in "xyz"])
+        series = [result.points[lb].blocks(a) for lb in labels for a in "xyz"]
+        for k, t in enumerate(result.block_time):
+            w.writerow([_csv(t)] + [_csv(s[k]) for s in series])
+    out.append(folder / "comfort_blocks.csv")
+    with open(folder / "comfort_cc.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_end"] + [f"{lb}.Cc_{a}" for lb in labels for a in "xyz"])
+        series = [getattr(result.points[lb], f"cc_{a}") for lb in labels for a in "xyz"]
+        for k, t in enumerate(result.cc_time):
+            w.writerow([_csv(t)] + [_csv(s[k]) for s in series])
+    out.append(folder / "comfort_cc.csv")
+    with open(folder / "comfort.json", "w") as fh:
+        fh.write(dumps(d, indent=1))
+    out.append(folder / "comfort.json")
+    return out
+
+
+def _csv(v):
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v)).lower()
+    if isinstance(v, (float, np.floating)):
+        return "" if not np.isfinite(v) else f"{float(v):.6g}"
+    return v
+
+
+def plot_cc(result, path) -> None:
+    """Figure of Cc_x, Cc_y, Cc_z(t) for every floor point with the Cc scale bands, written to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ridequal.io.atomic import atomic_path
+
+    d = result.meta
+    floor = [lb for lb, p in result.points.items() if p.place == "P"]
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    bounds = result.meta["cc_scale_bounds"]
+    for k, a in enumerate("xyz"):
+        ax = axes[k]
+        for lb in floor:
+            ax.plot(result.cc_time, getattr(result.points[lb], f"cc_{a}"), lw=0.9, label=lb)
+        for b in bounds:
+            ax.axhline(b, color="0.5", lw=0.6, ls="--")
+        ax.set_ylabel(f"Cc_{a} [m/s²]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=min(len(floor), 8))
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"Continuous comfort ({d['standard']}, {d['weighting_set']} weightings, 5 s window, 1 s step)"
+                 f"\ndashed: Cc scale bands {bounds} m/s² ({d['cc_scale_source'][:60]}…)", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
+    plt.close(fig)
+
+
+def write_comfort_group(h5file, result, name: str = "comfort") -> None:
+    """Write the result into ``/comfort`` of an open, writable h5py File (replacing an existing group)."""
+    import h5py
+
+    if name in h5file:
+        del h5file[name]
+    g = h5file.create_group(name)
+    d = result.to_dict()
+    g.attrs["summary"] = dumps(d)
+    for k in ("weighting_set", "standard", "scale", "scale_source", "fs"):
+        g.attrs[k] = d[k]
+    labels = list(result.points)
+    g.create_dataset("labels", data=np.array(labels, dtype=h5py.string_dtype("utf-8")))
+    g.create_dataset("block_time", data=result.block_time).attrs["unit"] = "s"
+    g.create_dataset("cc_time", data=result.cc_time).attrs["unit"] = "s"
+    blk = np.array([[result.points[lb].blocks(a) for a in "xyz"] for lb in labels])
+    cc = np.array([[getattr(result.points[lb], f"cc_{a}") for a in "xyz"] for lb in labels])
+    g.create_dataset("block_rms", data=blk).attrs["unit"] = "m/s^2"
+    g.create_dataset("cc", data=cc).attrs["unit"] = "m/s^2"

@@ -1,0 +1,95 @@
+"""``ridequal comfort`` command: JSON shape, table, --out contents, HDF5 input, import lightness."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ridequal.cli.main import main
+from ridequal.comfort.record import sample_record_path
+
+POINT_KEYS = {"N_MV", "N_MVx", "N_MVy", "N_MVz", "a_xp95", "a_yp95", "a_zp95", "a_x_rms", "a_y_rms", "a_z_rms",
+              "class", "zones"}
+
+
+def test_json_shape_on_sample_record(capsys):
+    code = main(["comfort", str(sample_record_path()), "--json"])
+    cap = capsys.readouterr()
+    assert code == 0
+    d = json.loads(cap.out)  # exactly one JSON object on stdout
+    assert cap.out.count("\n") == 1
+    assert {"weighting_set", "scale", "fs", "points"} <= set(d)
+    assert d["weighting_set"] == "en12299" and d["scale"] == "en12299" and d["fs"] == pytest.approx(100.0)
+    assert d["scale_source"] and d["standard"] == "EN 12299:2009"  # default and its source stated
+    assert set(d["points"]) == {"P1", "P2"}
+    for p in d["points"].values():
+        assert POINT_KEYS <= set(p)
+        assert p["N_MV"] == pytest.approx(6 * np.sqrt(p["a_xp95"] ** 2 + p["a_yp95"] ** 2 + p["a_zp95"] ** 2))
+        assert p["N_MVy"] == pytest.approx(6 * p["a_yp95"])
+        assert isinstance(p["zones"], list) and p["zones"][0]["n_blocks"] == 60
+
+
+def test_table_and_iso_set_and_scale(capsys):
+    assert main(["comfort", str(sample_record_path()), "--set", "iso8041", "--scale", "seed001"]) == 0
+    out = capsys.readouterr().out
+    assert "weighting set iso8041" in out and "seed001" in out and "P1" in out and "P2" in out
+
+
+def test_out_folder_contents(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["comfort", str(sample_record_path()), "--out", str(out), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["comfort.json", "comfort_blocks.csv", "comfort_cc.csv", "comfort_cc.png", "comfort_points.csv",
+                     "comfort_zones.csv"]
+    assert (out / "comfort_cc.png").read_bytes()[:4] == b"\x89PNG"
+    rows = (out / "comfort_points.csv").read_text().splitlines()
+    assert rows[0].startswith("point,N_MV,") and len(rows) == 3
+    assert float(rows[1].split(",")[1]) == pytest.approx(d["points"]["P1"]["N_MV"], rel=1e-5)
+    cc = (out / "comfort_cc.csv").read_text().splitlines()
+    t = [float(r.split(",")[0]) for r in cc[1:]]
+    assert t[0] == pytest.approx(8.0) and np.allclose(np.diff(t), 1.0)  # 5 s window, every 1 s
+
+
+def test_run_file_input(tmp_path, capsys):
+    from ridequal.runfile import RunData, write_run
+
+    fs = 200.0
+    t = np.arange(int(40 * fs)) / fs
+    acc = np.zeros((1, 3, t.size))
+    acc[0, 2] = 0.5 * np.sin(2 * np.pi * 5.0 * t)
+    p = write_run(tmp_path / "run.h5", RunData(time=t, fs=fs, floor_acc=acc, floor_labels=["P1"]))
+    assert main(["comfort", str(p), "--json", "-q"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    from ridequal.filters import analog_response, get_weighting
+
+    a = abs(analog_response(get_weighting("Wb"), 5.0)) * 0.5 / np.sqrt(2)
+    assert d["points"]["P1"]["N_MV"] == pytest.approx(6 * a, rel=2e-3)
+
+
+def test_import_ridequal_stays_light():
+    code = ("import sys, ridequal, ridequal.comfort, ridequal.filters, ridequal.standards.en_12299_2009; "
+            "bad = [m for m in ('matplotlib', 'h5py', 'pandas', 'scipy.signal', 'numba') if m in sys.modules]; "
+            "print(bad)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_sample_flag_and_mapping_file(tmp_path, capsys):
+    assert main(["comfort", "--sample", "--json"]) == 0
+    a = json.loads(capsys.readouterr().out)
+    # the same record with foreign names and a mapping file gives the same numbers
+    src = sample_record_path().read_text().splitlines()
+    hdr = src[0].replace("P1.", "front_").replace("P2.", "mid_")
+    p = tmp_path / "foreign.csv"
+    p.write_text("\n".join([hdr] + src[1:]) + "\n")
+    m = tmp_path / "map.txt"
+    m.write_text("# foreign = canonical\nfront_x=P1.x\nfront_y=P1.y\nfront_z=P1.z\nmid_x=P2.x\nmid_y=P2.y\nmid_z=P2.z\n")
+    assert main(["comfort", str(p), "--map", f"@{m}", "--json"]) == 0
+    b = json.loads(capsys.readouterr().out)
+    assert b["points"]["P2"]["N_MV"] == a["points"]["P2"]["N_MV"]
+    assert main(["comfort"]) == 2 and "FILE or --sample" in capsys.readouterr().err
