@@ -93,6 +93,7 @@ class Progress:
         self._last = 0.0
         self._t0 = time.perf_counter()
         self._done = False
+        self._drawn = False  # close() ends the line only when something was drawn on it
 
     def __call__(self, done: float, total: float) -> None:
         if self.quiet:
@@ -106,6 +107,7 @@ class Progress:
         width = 30
         filled = int(round(frac * width))
         elapsed = now - self._t0
+        self._drawn = True
         self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}% "
                           f"{elapsed:6.1f} s")
         if final and not self._done:
@@ -114,7 +116,7 @@ class Progress:
         self.stream.flush()
 
     def close(self) -> None:
-        if not self.quiet and not self._done:
+        if not self.quiet and self._drawn and not self._done:
             self.stream.write("\n")
             self.stream.flush()
             self._done = True

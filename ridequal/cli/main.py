@@ -33,6 +33,10 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
 }
 
 
+# click >= 8.2 raises this UsageError for a group without a command; older versions exit with the help.
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 def _module_exists(name: str) -> bool:
     return importlib.util.find_spec(name) is not None
 
@@ -83,6 +87,9 @@ def main(argv: list[str] | None = None) -> int:
     except click.exceptions.Abort:
         _error_line("aborted")
         code = 130
+    except _NO_ARGS_IS_HELP as e:  # a group called without a command: its help, as click does (stderr, 2)
+        click.echo(e.format_message(), err=True)
+        code = EXIT_INPUT
     except click.ClickException as e:
         if debug:
             raise

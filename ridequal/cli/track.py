@@ -53,7 +53,7 @@ def _load(file: str, strict=False, flips=(), shifts=()):
     return read_track(p, strict=strict, flip=tuple(f.lower() for f in flips), shift=_parse_shifts(shifts))
 
 
-@click.group(cls=RidequalGroup, epilog="Example: ridequal track info sample_runs/sample_line/track.csv "
+@click.group(cls=RidequalGroup, epilog="\b\nExample:\n  ridequal track info sample_runs/sample_line/track.csv "
                                        "--speed 85")
 def track() -> None:
     """Track files: information, plots, synthesis.
@@ -105,7 +105,8 @@ def track_summary(t, speed: float | None) -> dict:
     return out
 
 
-@track.command("info", epilog="Example: ridequal track info sample_runs/sample_line/track.csv --speed 85 --json")
+@track.command("info", epilog="\b\nExamples:\n  ridequal track info sample_runs/sample_line/track.csv --speed 85\n"
+                              "  ridequal track info sample_runs/sample_line/track.csv --speed 85 --json")
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--speed", type=float, default=None, metavar="KMH",
               help="Speed [km/h] for the cant deficiency and uncompensated acceleration of each curve "
@@ -165,7 +166,9 @@ def info_cmd(file, speed, strict, flips, shifts, as_json):
 
 
 
-@track.command("plot", epilog="Example: ridequal track plot sample_runs/sample_line/track.csv -o line.png")
+@track.command("plot", epilog="\b\nExamples:\n  ridequal track plot sample_runs/sample_line/track.csv -o line.png\n"
+                              "  ridequal track plot sample_runs/sample_line/track.csv --from 2000 --to 3000 "
+                              "-o curve.pdf")
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False), help="Figure file (.png, .pdf, .svg).")
 @click.option("--from", "s_from", type=float, default=None, help="First s to plot [m].")
@@ -187,8 +190,9 @@ def plot(file, output, s_from, s_to, strict, flips, shifts, as_json):
     return 0
 
 
-@track.command("synth", epilog="Examples: ridequal track synth sample_runs/sample_line/route.toml -o line.csv\n\n"
-                      "ridequal track synth --length 2000 --psd erri_b176_high --seed 7 --band 3,150 -o straight.csv")
+@track.command("synth", epilog="\b\nExamples:\n  ridequal track synth sample_runs/sample_line/route.toml -o line.csv\n"
+                      "  ridequal track synth --length 2000 --psd erri_b176_high --seed 7 --band 3,150 "
+                      "-o straight.csv")
 @click.argument("route", required=False, type=click.Path(dir_okay=False))
 @click.option("--length", type=float, default=None, help="Length of a straight track [m] (without ROUTE).")
 @click.option("--step", type=float, default=0.5, show_default=True, help="Grid step [m] (without ROUTE).")
@@ -256,7 +260,7 @@ def synth(route, length, step, psd, seed, band, irr_file, ideal, output, as_json
                 irr = synthesize(n, step, psd or "erri_b176_low", seed=1 if seed is None else seed,
                                  band=b or DEFAULT_BAND)
             except ValueError as e:
-                raise InputError(str(e)) from None
+                raise InputError(f"{e} (choose --band LMIN,LMAX within the --length)") from None
         t = Track.from_arrays(s, 0.0, 0.0, irr["vert_left"], irr["vert_right"], irr["lat_left"],
                               irr["lat_right"], name=f"straight {length:g} m")
         comments.append(f"straight track, {length:g} m")

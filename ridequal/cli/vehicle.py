@@ -46,14 +46,15 @@ def _speed_ms(speed_kmh):
     if speed_kmh is None:
         return None
     if not speed_kmh > 0:
-        raise InputError(f"--speed must be > 0 km/h, got {speed_kmh:g}", column="--speed")
+        raise click.BadParameter(f"expected a speed > 0 km/h, got {speed_kmh:g}", param_hint="--speed")
     return speed_kmh / 3.6
 
 
 file_argument = click.argument("file", required=False, metavar="[FILE]")
 
 
-@click.group(cls=_VehicleGroup, epilog="Example: ridequal vehicle modes --speed 100")
+@click.group(cls=_VehicleGroup, epilog="\b\nExamples:\n  ridequal vehicle modes --speed 100\n"
+                "  ridequal vehicle show sample_runs/vehicles/coach.toml")
 def vehicle():
     """Vehicle definitions (TOML): connection table, static loads, modes, frequency response.
 
@@ -61,7 +62,8 @@ def vehicle():
     """
 
 
-@vehicle.command(epilog="Example: ridequal vehicle show sample_runs/vehicles/coach.toml")
+@vehicle.command(epilog="\b\nExamples:\n  ridequal vehicle show\n"
+                 "  ridequal vehicle show sample_runs/vehicles/coach.toml --json")
 @file_argument
 @json_option
 def show(file, as_json):
@@ -139,7 +141,8 @@ _conicity_option = click.option("--conicity", type=float, default=0.2, show_defa
                                 help="Equivalent conicity λ for the creep terms (used with --speed).")
 
 
-@vehicle.command(epilog="Example: ridequal vehicle modes --speed 100 --json")
+@vehicle.command(epilog="\b\nExamples:\n  ridequal vehicle modes\n"
+                 "  ridequal vehicle modes sample_runs/vehicles/coach.toml --speed 100 --json")
 @file_argument
 @click.option("--speed", type=float, default=None,
               help="Speed [km/h]; adds the linear creep terms (Kalker, conicity). Default: no creep.")
@@ -168,7 +171,8 @@ def modes(file, speed, conicity, contact, as_json):
     return EXIT_OK
 
 
-@vehicle.command(epilog="Example: ridequal vehicle response --point P2 --speed 100 -o p2_vertical.png")
+@vehicle.command(epilog="\b\nExamples:\n  ridequal vehicle response --point P2 --speed 100 -o p2_vertical.png\n"
+                 "  ridequal vehicle response --input lateral --speed 160 -o lateral.png")
 @file_argument
 @click.option("--point", "point", default="P1", show_default=True, help="Floor point label.")
 @click.option("--input", "input_", type=click.Choice(["vertical", "lateral"]), default="vertical",
@@ -178,7 +182,8 @@ def modes(file, speed, conicity, contact, as_json):
 @_contact_option
 @click.option("--fmin", type=float, default=0.1, show_default=True, help="Lowest frequency [Hz].")
 @click.option("--fmax", type=float, default=30.0, show_default=True, help="Highest frequency [Hz].")
-@click.option("-o", "--output", "output", required=True, help="Figure file to write (PNG).")
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
+              help="Figure file to write (.png, .svg or .pdf).")
 @json_option
 @quiet_option
 def response(file, point, input_, speed, conicity, contact, fmin, fmax, output, as_json, quiet):
@@ -189,13 +194,17 @@ def response(file, point, input_, speed, conicity, contact, fmin, fmax, output, 
     from ridequal.vehicle.analysis import frequency_response
 
     if not (0 < fmin < fmax):
-        raise InputError(f"need 0 < --fmin < --fmax, got {fmin:g}, {fmax:g}", column="--fmin")
+        raise click.BadParameter(f"need 0 < --fmin < --fmax, got {fmin:g}, {fmax:g}", param_hint="--fmin")
+    suffix = output.rsplit(".", 1)[-1].lower() if "." in output else ""
+    if suffix not in ("png", "svg", "pdf"):
+        raise InputError("unsupported figure format; expected a file name ending in .png, .svg or .pdf",
+                         file=output)
     veh = _load(file)
     asm = veh.assemble()
     V = _speed_ms(speed)
     if point not in asm.floor_labels:
-        raise InputError(f"no floor point '{point}' in this vehicle; its floor points are "
-                         f"{', '.join(asm.floor_labels) or '(none)'}", file=veh.path, column="--point")
+        raise InputError(f"--point {point}: no floor point of that name in this vehicle; its floor points are "
+                         f"{', '.join(asm.floor_labels) or '(none)'}", file=veh.path)
     freqs = np.geomspace(fmin, fmax, 600)
     fr = frequency_response(asm, point, freqs, input=input_, speed=V,
                             conicity=conicity if input_ == "lateral" else None, contact=contact)
@@ -218,9 +227,8 @@ def response(file, point, input_, speed, conicity, contact, fmin, fmax, output, 
     ax.set_ylim(1e-4, max(10.0, float(mag.max()) * 2))
     ax.legend()
     fig.tight_layout()
-    suffix = output.rsplit(".", 1)[-1].lower() if "." in output else "png"
     with atomic_path(output) as tmp:
-        fig.savefig(tmp, format=suffix if suffix in ("png", "svg", "pdf") else "png", dpi=120)
+        fig.savefig(tmp, format=suffix, dpi=120)
     plt.close(fig)
     info(f"wrote {output}", quiet)
     if not as_json:

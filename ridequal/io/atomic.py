@@ -14,6 +14,24 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ridequal.errors import InputError
+
+
+class OutputPathError(InputError, OSError):
+    """The output cannot be created where asked (a folder in the way, no permission, ...).
+
+    An :class:`InputError` (the CLI prints one line naming the target, exit 2) that is also an
+    :class:`OSError`, so that callers that tolerate unwritable locations (``except OSError``) still do.
+    """
+
+
+def _why(folder: Path, e: OSError) -> str:
+    """Why ``folder`` cannot be created: a file in the way, or the system's reason."""
+    for p in (folder, *folder.parents):
+        if p.exists():
+            return f"'{p}' is a file, not a folder" if not p.is_dir() else (e.strerror or str(e))
+    return e.strerror or str(e)
+
 
 @contextlib.contextmanager
 def atomic_path(target: str | os.PathLike):
@@ -23,8 +41,13 @@ def atomic_path(target: str | os.PathLike):
     On any exception the temporary file is deleted and the exception propagates.
     """
     target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    if target.is_dir():
+        raise OutputPathError("is a folder; expected the name of a file to write", file=target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    except OSError as e:
+        raise OutputPathError(f"cannot write this file: {_why(target.parent, e)}", file=target) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -64,8 +87,14 @@ class StagedDir:
 
     def __enter__(self) -> "StagedDir":
         parent = self.target.parent if str(self.target.parent) else Path(".")
-        parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", suffix=".staging", dir=parent))
+        if self.target.exists() and not self.target.is_dir():
+            raise OutputPathError("exists and is not a folder; expected an output folder", file=self.target)
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", suffix=".staging", dir=parent))
+        except OSError as e:
+            raise OutputPathError(f"cannot create this output folder: {_why(parent, e)}",
+                                  file=self.target) from None
         return self
 
     def __exit__(self, exc_type, exc, tb):
