@@ -444,10 +444,6 @@ BAD_KINDS = ("missing", "directory", "empty", "garbage")
 
 # Defects found in parts still being written (reported to their owners), as above.
 KNOWN_DEFECTS = {
-    ("comfort CSV", "garbage"): "ridequal/comfort: UnicodeDecodeError is an internal error (exit 1)",
-    ("comfort --map", "directory"): "ridequal/cli/comfort.py: IsADirectoryError is an internal error",
-    ("comfort --map", "empty"): "ridequal/cli/comfort.py: an empty mapping file is accepted silently",
-    ("comfort --map", "garbage"): "ridequal/cli/comfort.py: UnicodeDecodeError is an internal error",
     ("simulate --vehicle", "missing"): "ridequal/cli/simulate.py: prints the speed line before the error",
     ("simulate --vehicle", "empty"): "ridequal/cli/simulate.py: prints the speed line before the error",
     ("simulate --vehicle", "garbage"): "ridequal/cli/simulate.py: prints the speed line before the error",

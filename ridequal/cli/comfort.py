@@ -60,6 +60,8 @@ def comfort(file: Path | None, sample, weighting_set, scale, zone, fs, units, ma
 
         file = sample_record_path()
     canonical_set(weighting_set)  # unknown choices fail before any file is read
+    if not (zone > 0 and abs(zone / 5.0 - round(zone / 5.0)) < 1e-9):
+        raise click.BadParameter(f"{zone:g} s is not a positive multiple of the 5 s block", param_hint="--zone")
     get_scale(scale, "N")
     if not file.exists():
         raise InputError("file not found", file=file)
@@ -67,9 +69,22 @@ def comfort(file: Path | None, sample, weighting_set, scale, zone, fs, units, ma
         raise InputError("the file is empty; expected a CSV record or an HDF5 run file", file=file)
     if mapping and mapping.startswith("@"):
         mp = Path(mapping[1:])
-        if not mp.exists():
-            raise InputError("mapping file not found", file=mp)
-        mapping = mp.read_text(encoding="utf-8")
+        if not mp.is_file():
+            raise InputError("mapping file not found (expected a text file of FOREIGN=P1.x entries)", file=mp)
+        try:
+            mapping = mp.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise InputError("not a UTF-8 text file; expected FOREIGN=P1.x entries", file=mp) from None
+        try:
+            if not parse_mapping(mapping):
+                raise InputError("the mapping file has no entries; expected FOREIGN=P1.x entries", file=mp)
+        except InputError as e:
+            raise e.with_file(mp) from None
+    elif mapping is not None:
+        try:
+            parse_mapping(mapping)
+        except InputError as e:
+            raise click.BadParameter(str(e), param_hint="--map") from None
     try:
         if _is_hdf5(file):
             if mapping or fs is not None or units != "m/s2":

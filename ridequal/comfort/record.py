@@ -117,10 +117,15 @@ def parse_mapping(text: str | None) -> dict[str, str]:
 def _header(path: Path) -> list[str]:
     import csv
 
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        for line in fh:
-            if line.strip():
-                return next(csv.reader([line]))
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            for line in fh:
+                if line.strip():
+                    return next(csv.reader([line]))
+    except UnicodeDecodeError:
+        raise InputError("not a UTF-8 text file; expected a CSV record (or an HDF5 run file)", file=path) from None
+    except IsADirectoryError:
+        raise InputError("is a folder; expected a CSV record file", file=path) from None
     raise InputError("the file is empty; expected a CSV header with a time column and columns like P1.x",
                      file=path, line=1)
 
