@@ -1,0 +1,116 @@
+"""``ridequal simulate``: run a vehicle over a track into a run file (docs/simulation.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ridequal.cli.common import EXIT_OK, Progress, RidequalCommand, emit_json, info, json_option, quiet_option
+
+DEFAULT_SPEED_KMH = 85.0
+
+
+@click.command("simulate", cls=RidequalCommand,
+               epilog="Example: ridequal simulate track.csv --speed 85 -o run.h5\n\n"
+                      "Example: ridequal simulate track.csv --vehicle my_coach.toml --friction 0.3 "
+                      "--from 500 --to 1500 -o run.h5 --json")
+@click.argument("track", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--vehicle", "vehicle", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Vehicle definition (TOML); default the bundled coach.")
+@click.option("--speed", type=float, default=None,
+              help="Running speed [km/h]; default the track's line speed, else 85 km/h.")
+@click.option("--friction", type=float, default=0.4, show_default=True,
+              help="Wheel–rail friction coefficient μ, 0 < μ < 1.")
+@click.option("--fs-out", "fs_out", type=float, default=500.0, show_default=True,
+              help="Output sampling rate [Hz]; must divide the internal rate 1/dt by an integer.")
+@click.option("--dt", type=float, default=None,
+              help="Internal time step [s]; default chosen from the contact and creep stiffness (1 ms at running speeds).")
+@click.option("--from", "s_from", type=float, default=None, help="Start of the car-body centre [m].")
+@click.option("--to", "s_to", type=float, default=None, help="End of the car-body centre [m].")
+@click.option("-o", "--output", "output", type=click.Path(dir_okay=False, path_type=Path), required=True,
+              help="Run file to write (HDF5); written atomically.")
+@quiet_option
+@json_option
+def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, quiet, as_json):
+    """Simulate a vehicle running at constant speed over TRACK (a track CSV, docs/track.md) and write
+    the run file (/time, /s, /wheels/Q, /wheels/Y, /wheelsets/y, /floor/acc, ...).
+
+    Progress goes to stderr; --json prints one summary object on stdout.
+    """
+    import numpy as np
+
+    from ridequal.errors import InputError, SimulationError
+    from ridequal.runfile import write_run
+    from ridequal.simulation.run import check_inputs
+    from ridequal.simulation.run import simulate as _simulate
+    from ridequal.track import read_track
+
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise click.BadParameter(f"{speed:g} km/h; expected a positive speed in km/h", param_hint="--speed")
+    if not (0.0 < friction < 1.0):
+        raise click.BadParameter(f"{friction:g}; expected 0 < μ < 1", param_hint="--friction")
+    if output.exists() and output.is_dir():
+        raise InputError("the output path is a folder; expected a file name", file=output)
+    tr = read_track(track)
+    if speed is None:
+        if tr.line_speed is not None and np.all(np.isfinite(tr.line_speed)) and np.min(tr.line_speed) > 0:
+            lo = tr.s[0] if s_from is None else s_from
+            hi = tr.s[-1] if s_to is None else s_to
+            sel = (tr.s >= lo) & (tr.s <= hi)
+            v = float(np.min(tr.line_speed[sel] if np.any(sel) else tr.line_speed))
+            how = "the track's line speed (lowest over the run)"
+        else:
+            v = DEFAULT_SPEED_KMH / 3.6
+            how = "default; the track has no line speed"
+    else:
+        v = speed / 3.6
+        how = "--speed"
+    info(f"speed: {3.6 * v:.1f} km/h ({v:.2f} m/s), {how}")  # always said, even with --quiet
+    check_inputs(v, friction, fs_out, dt)
+    progress = Progress("simulating", quiet=quiet)
+    try:
+        run = _simulate(tr, vehicle, v, friction=friction, fs_out=fs_out, dt=dt, s_from=s_from, s_to=s_to,
+                        progress=progress)
+    except SimulationError as e:
+        # a derailment or a diverging run is a property of these inputs (speed, vehicle, track)
+        raise InputError(f"at {3.6 * v:.1f} km/h: {e}", file=track) from None
+    finally:
+        progress.close()
+    write_run(output, run, run.attrs["settings"])
+    sgn = np.where(np.array([lab.endswith("L") for lab in run.wheel_labels]), 1.0, -1.0)[:, None]
+    yq = sgn * run.Y / np.maximum(run.Q, 1.0)
+    k, j = np.unravel_index(int(np.argmax(yq)), yq.shape)
+    duration = float(run.time[-1])
+    wall = float(run.attrs.get("wall_time", 0.0))
+    summary = {
+        "output": str(output),
+        "track": str(track),
+        "vehicle": run.attrs.get("vehicle_name"),
+        "speed": v,
+        "speed_kmh": 3.6 * v,
+        "friction": friction,
+        "s_from": float(run.s[0]),
+        "s_to": float(run.s[-1]),
+        "duration": duration,
+        "samples": run.n,
+        "fs": run.fs,
+        "max_YQ": float(yq[k, j]),
+        "max_YQ_wheel": run.wheel_labels[k],
+        "max_YQ_s": float(run.s[j]),
+        "Q_min": float(np.min(run.Q)),
+        "lift_samples": int(run.attrs.get("lift_samples", 0)),
+        "wall_time": wall,
+        "realtime_factor": duration / wall if wall > 0 else None,
+    }
+    if as_json:
+        emit_json(summary)
+    else:
+        click.echo(f"wrote {output}: {run.n} samples at {run.fs:g} Hz, s = {run.s[0]:.1f} … {run.s[-1]:.1f} m, "
+                   f"{3.6 * v:.1f} km/h")
+        click.echo(f"max Y/Q {summary['max_YQ']:.3f} (wheel {summary['max_YQ_wheel']} at s = "
+                   f"{summary['max_YQ_s']:.1f} m); min Q {summary['Q_min'] / 1e3:.1f} kN; "
+                   f"wheel-lift samples {summary['lift_samples']}")
+        if wall > 0:
+            click.echo(f"{duration:.1f} s simulated in {wall:.1f} s ({duration / wall:.0f}× real time)")
+    return EXIT_OK

@@ -1,0 +1,589 @@
+"""Model set-up: from an assembled vehicle, contact tables and a track to the flat arrays of the kernel.
+
+The kernel (:mod:`ridequal.simulation.kernel`) sees only arrays. This module
+
+* reads the :class:`~ridequal.vehicle.Assembly` (duck-typed: attributes or mapping keys, as listed in
+  docs/dev/interfaces.md "Vehicle"): M, C, K, bodies, wheelsets, nonlinear table elements, floor
+  Jacobian, static wheel loads;
+* converts each wheelset's contact table into :class:`ContactArrays` (uniform grid in the relative
+  lateral displacement u of the wheel against its rail, per side and per patch);
+* pre-samples the track on a uniform grid (0.05 m by default): curvature and its slope, cant angle
+  and its first two derivatives, heading θ = ∫κ ds, lateral position Y = ∫θ ds, and the four
+  irregularities with their slopes (C2 spline of the track).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from ridequal.errors import ModelError
+
+G_STD = 9.80665  # standard gravity [m/s²] (ISO 80000-3)
+DIRS = ("x", "y", "z", "roll", "pitch", "yaw")
+_MISSING = object()
+
+
+def _get(obj, *names, default=_MISSING):
+    for nm in names:
+        if isinstance(obj, dict):
+            if nm in obj:
+                return obj[nm]
+        elif hasattr(obj, nm):
+            return getattr(obj, nm)
+    if default is _MISSING:
+        raise ModelError(f"the vehicle assembly does not provide {names[0]!r} (needed by the simulator)")
+    return default
+
+
+# ---------------------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class ContactArrays:
+    """Contact geometry of one wheelset tabulated on a uniform grid of the relative lateral
+    displacement u of each wheel against its rail [m] (u = wheelset y − lateral rail irregularity).
+
+    Attributes
+    ----------
+    u0, du : float
+        First grid value and step [m].
+    h : ndarray (2, n_u)
+        Rigid-contact height of the wheel reference point per side (0 = left, 1 = right) [m],
+        h(0) = 0; the wheel penetrates by h(u) − gap_k(u) − Δz at patch k when its height relative
+        to the rail has changed by Δz from the nominal.
+    data : ndarray (8, 2, 2, n_u)
+        Per quantity (gap [m], rolling radius r [m], contact angle γ [rad] (+ when the rail pushes
+        the wheel toward the track centre), Hertz constant C [N/m^1.5], creep coefficients
+        kx = G·a1·b1·c11 and ky = G·a1·b1·c22 [N^(1/3)] so that f11 = kx·N^(2/3), lateral arm of
+        the patch from the wheelset centre [m] (> 0), spin coefficient ks = G·(a1·b1)^1.5·c23
+        [1/m·…] so that f23 = ks·N [N·m]), side, patch.
+        Patches that do not exist carry a gap of 1 m.
+    r0 : float
+        Nominal rolling radius [m] (mean of both wheels at u = 0).
+    source : str
+        Where the table came from (for the run file's settings).
+    """
+
+    u0: float
+    du: float
+    h: np.ndarray
+    data: np.ndarray
+    r0: float
+    source: str = ""
+
+    @property
+    def n(self) -> int:
+        return int(self.h.shape[1])
+
+    @classmethod
+    def cone(cls, conicity: float, r0: float, hertz_c: float, kx: float, ky: float | None = None,
+             u_max: float = 0.02, du: float = 1e-4, b: float = 0.75) -> "ContactArrays":
+        """An ideal cone of ``conicity`` λ [-] on both wheels: r = r0 ± λu, γ = atan λ, one patch,
+        constant Hertz constant ``hertz_c`` [N/m^1.5] and creep coefficients ``kx``, ``ky`` [N^(1/3)],
+        contacts at ±``b`` [m]
+        (Klingel and critical-speed checks; equivalent-cone linearisation)."""
+        if ky is None:
+            ky = kx
+        u = np.arange(-u_max, u_max + 0.5 * du, du)
+        n = u.size
+        data = np.zeros((8, 2, 2, n))
+        h = np.zeros((2, n))
+        gam = math.atan(conicity)
+        for side, sg in ((0, 1.0), (1, -1.0)):
+            h[side] = sg * conicity * u
+            data[0, side, 0] = 0.0
+            data[0, side, 1] = 1.0
+            data[1, side, :] = r0 + sg * conicity * u
+            data[2, side, :] = gam
+            data[3, side, :] = hertz_c
+            data[4, side, :] = kx
+            data[5, side, :] = ky
+            data[6, side, :] = b
+        return cls(u0=float(u[0]), du=float(du), h=h, data=data, r0=float(r0),
+                   source=f"cone(conicity={conicity:g})")
+
+    def equivalent_cone(self, conicity: float) -> "ContactArrays":
+        """A cone of ``conicity`` with this table's Hertz and Kalker constants at u = 0 (for the
+        linear stability analysis at a chosen equivalent conicity)."""
+        i = int(round(-self.u0 / self.du))
+        ch = 0.5 * (self.data[3, 0, 0, i] + self.data[3, 1, 0, i])
+        kx = 0.5 * (self.data[4, 0, 0, i] + self.data[4, 1, 0, i])
+        ky = 0.5 * (self.data[5, 0, 0, i] + self.data[5, 1, 0, i])
+        b = 0.5 * (self.data[6, 0, 0, i] + self.data[6, 1, 0, i])
+        return ContactArrays.cone(conicity, self.r0, ch, kx, ky, b=b)
+
+
+def contact_arrays_from_table(table, shear_modulus: float | None = None) -> ContactArrays:
+    """Convert a :class:`ridequal.contact.ContactTable` into :class:`ContactArrays`.
+
+    The contact table gives, per side and patch over the wheel's lateral displacement, the gap,
+    rigid height offset, rolling radius, contact angle, Hertz constant, semi-axes per N^(1/3) and
+    Kalker coefficients; here they are resampled onto one uniform grid and combined into the creep
+    coefficients kx, ky of the kernel.
+    """
+    if isinstance(table, ContactArrays):
+        return table
+    from ridequal.contact.hertz import shear_modulus as _g
+
+    u = np.asarray(table.u, dtype=float)
+    du = float(u[1] - u[0])
+    if np.any(np.abs(np.diff(u) - du) > 1e-9 * max(du, 1e-12)):
+        raise ModelError("contact table grid is not uniform")
+    if abs(u[0] + u[-1]) > 1e-9:
+        raise ModelError("contact table grid must be symmetric about u = 0")
+    if shear_modulus is None:
+        p = dict(getattr(table, "params", {}) or {})
+        shear_modulus = _g(float(p.get("E", 2.1e11)), float(p.get("nu", 0.28)))
+    G = float(shear_modulus)
+    n = u.size
+    npatch = int(getattr(table, "npatch", 2))
+    data = np.zeros((8, 2, 2, n))
+    h = np.zeros((2, n))
+    gap = np.array(table.gap, dtype=float).reshape(-1, n)
+    for side in range(2):
+        # left: u_table = u;  right: u_table = −u (the table's u is toward the field side)
+        sl = slice(None) if side == 0 else slice(None, None, -1)
+        h[side] = np.asarray(table.h, dtype=float)[sl]
+        for k in range(2):
+            if k >= gap.shape[0] or k >= npatch and k > 0 and np.all(gap[k] >= 1.0):
+                data[0, side, k] = 1.0
+                data[1, side, k] = table.r0
+                data[3, side, k] = 1.0
+                data[6, side, k] = float(table.b_w)
+                continue
+            def col(name, k=k, sl=sl):
+                return np.asarray(getattr(table, name), dtype=float).reshape(-1, n)[k][sl]
+            data[0, side, k] = col("gap")
+            data[1, side, k] = col("r")
+            data[2, side, k] = col("gamma")
+            data[3, side, k] = col("C")
+            ab = G * col("a1") * col("b1")
+            data[4, side, k] = ab * col("c11")
+            data[5, side, k] = ab * col("c22")
+            data[6, side, k] = float(table.b_w) + col("eta")
+            data[7, side, k] = G * (col("a1") * col("b1")) ** 1.5 * col("c23")
+    i0 = n // 2
+    if abs(h[0, i0]) > 1e-9 or data[0, 0, 0, i0] > 1e-9:
+        raise ModelError("contact table: the tread patch must be in contact at u = 0 with h(0) = 0")
+    src = dict(getattr(table, "params", {}) or {})
+    return ContactArrays(u0=float(u[0]), du=du, h=np.ascontiguousarray(h), data=np.ascontiguousarray(data),
+                         r0=float(table.r0), source=str(src) if src else "contact table")
+
+
+# ---------------------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class SimModel:
+    """Every array the kernel needs, plus the labels for the outputs."""
+
+    dof_names: list[str]
+    ndof: int
+    k_csr: tuple
+    c_csr: tuple
+    m_diag: bool
+    minv_diag: np.ndarray
+    minv: np.ndarray
+    body_names: list[str]
+    body_x: np.ndarray
+    body_h: np.ndarray
+    body_m: np.ndarray
+    body_ixx: np.ndarray
+    body_izz: np.ndarray
+    bd: np.ndarray  # (nb, 6) int64
+    ws_names: list[str]
+    ws_body: np.ndarray
+    ws_tab: np.ndarray
+    ws_b0: np.ndarray
+    ws_r0: np.ndarray
+    tab: np.ndarray
+    tab_h: np.ndarray
+    tab_u0: np.ndarray
+    tab_du: np.ndarray
+    tab_n: np.ndarray
+    Q0: np.ndarray  # (nw, 2)
+    nl_jac: np.ndarray
+    nl_kind: np.ndarray
+    nl_x: np.ndarray
+    nl_f: np.ndarray
+    nl_n: np.ndarray
+    floor_labels: list[str]
+    floor_positions: np.ndarray
+    floor_jac: np.ndarray
+    cb_dofs: np.ndarray
+    cb_h: float
+    total_mass: float
+    wheel_labels: list[str]
+    wheel_x: np.ndarray
+    table_sources: list[str]
+    gravity: float = G_STD
+    dv0: np.ndarray | None = None
+    alpha: np.ndarray | None = None
+    F0: np.ndarray | None = None
+
+
+def _csr(A: np.ndarray):
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    idx = []
+    val = []
+    for i in range(n):
+        nz = np.nonzero(A[i])[0]
+        idx.extend(nz.tolist())
+        val.extend(A[i, nz].tolist())
+        ptr[i + 1] = len(idx)
+    return ptr, np.asarray(idx, dtype=np.int64), np.asarray(val, dtype=float)
+
+
+def _dof_index(dof_names: list[str], name: str, direction: str, entry) -> int:
+    for key in ("dofs", "dof", "dof_index"):
+        d = _get(entry, key, default=None)
+        if isinstance(d, dict) and direction in d:
+            v = d[direction]
+            return -1 if v is None else int(v)
+    label = f"{name}.{direction}"
+    return dof_names.index(label) if label in dof_names else -1
+
+
+def build_model(assembly, tables: list, *, floor=True) -> SimModel:
+    """Flatten an assembly and one :class:`ContactArrays` (or contact table) per wheelset.
+
+    Parameters
+    ----------
+    assembly : Assembly
+        The assembled vehicle (docs/dev/interfaces.md "Vehicle").
+    tables : list
+        One contact table per wheelset, in the order of ``assembly.wheelsets`` (a single entry is
+        used for every wheelset).
+    """
+    dof_names = list(_get(assembly, "dof_names"))
+    n = len(dof_names)
+    M = np.asarray(_get(assembly, "M"), dtype=float)
+    C = np.asarray(_get(assembly, "C"), dtype=float)
+    K = np.asarray(_get(assembly, "K"), dtype=float)
+    for nm, A in (("M", M), ("C", C), ("K", K)):
+        if A.shape != (n, n) or not np.all(np.isfinite(A)):
+            raise ModelError(f"assembly matrix {nm} has shape {A.shape} or non-finite entries; expected ({n}, {n})")
+    offdiag = M - np.diag(np.diag(M))
+    m_diag = bool(np.all(offdiag == 0.0))
+    if np.any(np.diag(M) <= 0):
+        raise ModelError("the mass matrix has a non-positive diagonal entry")
+    minv = np.linalg.inv(M)
+    minv_diag = 1.0 / np.diag(M) if m_diag else np.zeros(n)
+
+    bodies = list(_get(assembly, "bodies"))
+    wheelsets = list(_get(assembly, "wheelsets"))
+    names, xs, hs, ms, ixx, izz, bd = [], [], [], [], [], [], []
+
+    def add_body(entry):
+        name = str(_get(entry, "name"))
+        if name in names:
+            return names.index(name)
+        inertia = _get(entry, "inertia", default=None)
+        if inertia is None:
+            inertia = (_get(entry, "Ixx"), _get(entry, "Iyy"), _get(entry, "Izz"))
+        names.append(name)
+        xs.append(float(_get(entry, "x")))
+        hs.append(float(_get(entry, "h", default=0.0) or 0.0))
+        ms.append(float(_get(entry, "mass")))
+        ixx.append(float(inertia[0]))
+        izz.append(float(inertia[2]))
+        bd.append([_dof_index(dof_names, name, d, entry) for d in DIRS])
+        return len(names) - 1
+
+    for b in bodies:
+        add_body(b)
+    ws_names, ws_body, ws_b0, ws_r0 = [], [], [], []
+    for w in wheelsets:
+        i = add_body(w)
+        ws_names.append(names[i])
+        ws_body.append(i)
+        cb = float(_get(w, "contact_base", default=1.5) or 1.5)
+        ws_b0.append(0.5 * cb)
+        ws_r0.append(float(_get(w, "r0")))
+        if bd[i][1] < 0:
+            raise ModelError(f"wheelset {names[i]!r} has no lateral dof; the simulator needs y")
+    order = np.argsort([float(_get(w, "index", default=k + 1)) for k, w in enumerate(wheelsets)], kind="stable")
+    if list(order) != list(range(len(wheelsets))):
+        raise ModelError("assembly.wheelsets must be listed from the front (index 1..n)")
+    nw = len(ws_body)
+    if nw == 0:
+        raise ModelError("the vehicle has no wheelset")
+
+    # contact tables
+    if len(tables) == 1 and nw > 1:
+        tables = list(tables) * nw
+    if len(tables) != nw:
+        raise ModelError(f"{len(tables)} contact tables for {nw} wheelsets")
+    conv: dict[int, ContactArrays] = {}
+    arrs = []
+    for t in tables:  # one conversion (and one kernel table) per distinct table object
+        if id(t) not in conv:
+            conv[id(t)] = contact_arrays_from_table(t)
+        arrs.append(conv[id(t)])
+    uniq: list[ContactArrays] = []
+    ws_tab = []
+    for a in arrs:
+        for k, u in enumerate(uniq):
+            if u is a:
+                ws_tab.append(k)
+                break
+        else:
+            uniq.append(a)
+            ws_tab.append(len(uniq) - 1)
+    nu = max(a.n for a in uniq)
+    tab = np.zeros((len(uniq), 8, 2, 2, nu))
+    tab_h = np.zeros((len(uniq), 2, nu))
+    for k, a in enumerate(uniq):
+        tab[k, :, :, :, : a.n] = a.data
+        tab_h[k, :, : a.n] = a.h
+    tab_u0 = np.array([a.u0 for a in uniq])
+    tab_du = np.array([a.du for a in uniq])
+    tab_n = np.array([a.n for a in uniq], dtype=np.int64)
+    for w in range(nw):
+        ws_r0[w] = uniq[ws_tab[w]].r0  # creep reference: the table's nominal rolling radius
+
+    # static wheel loads
+    wl = list(_get(assembly, "wheel_labels", default=[f"{k + 1}{s}" for k in range(nw) for s in "LR"]))
+    q0 = _get(assembly, "static_wheel_loads")
+    q0 = q0() if callable(q0) else q0
+    if isinstance(q0, dict):
+        Q0 = np.array([[float(q0[f"{k + 1}L"]), float(q0[f"{k + 1}R"])] for k in range(nw)])
+    else:
+        Q0 = np.asarray(q0, dtype=float).reshape(nw, 2)
+    if np.any(Q0 <= 0):
+        raise ModelError("static wheel loads must be > 0")
+    wx = _get(assembly, "wheel_x_offset", default=None)
+    if wx is None:
+        wx = np.repeat([xs[i] for i in ws_body], 2)
+
+    # nonlinear elements
+    nls = list(_get(assembly, "nonlinear", default=[]) or [])
+    ne = len(nls)
+    mx = max([len(_get(e, "table_x")) for e in nls] + [2])
+    nl_jac = np.zeros((ne, n))
+    nl_kind = np.zeros(ne, dtype=np.int64)
+    nl_x = np.zeros((ne, mx))
+    nl_f = np.zeros((ne, mx))
+    nl_n = np.zeros(ne, dtype=np.int64)
+    for e, el in enumerate(nls):
+        nl_jac[e] = np.asarray(_get(el, "jac"), dtype=float)
+        nl_kind[e] = 0 if str(_get(el, "kind", default="displacement")) == "displacement" else 1
+        tx = np.asarray(_get(el, "table_x"), dtype=float)
+        tf = np.asarray(_get(el, "table_f"), dtype=float)
+        if tx.size < 2 or np.any(np.diff(tx) <= 0):
+            raise ModelError(f"nonlinear element {e}: table_x must rise strictly with ≥ 2 points")
+        nl_x[e, : tx.size] = tx
+        nl_f[e, : tx.size] = tf
+        nl_n[e] = tx.size
+
+    # floor points and car body
+    fl_labels, fl_pos, fl_jac = [], np.zeros((0, 3)), np.zeros((0, 3, n))
+    fp = _get(assembly, "floor_points", default=None)
+    if floor and fp is not None:
+        fl_labels = [str(v) for v in _get(fp, "labels")]
+        fl_pos = np.asarray(_get(fp, "positions"), dtype=float).reshape(-1, 3)
+        fl_jac = np.asarray(_get(fp, "jacobian", "floor_jacobian"), dtype=float).reshape(len(fl_labels), 3, n)
+    elif floor and _get(assembly, "floor_labels", default=None) is not None:
+        fl_labels = [str(v) for v in _get(assembly, "floor_labels")]
+        fl_pos = np.asarray(_get(assembly, "floor_positions"), dtype=float).reshape(-1, 3)
+        fl_jac = np.asarray(_get(assembly, "floor_jacobian"), dtype=float).reshape(len(fl_labels), 3, n)
+    if list(_get(assembly, "series", default=[]) or []):
+        raise ModelError("series spring–damper elements are not supported by the simulator yet")
+    krail = _get(assembly, "K_rail", default=None)
+    crail = _get(assembly, "C_rail", default=None)
+    for nm, A in (("K_rail", krail), ("C_rail", crail)):
+        if A is not None and np.size(A) and np.any(np.asarray(A) != 0):
+            raise ModelError(f"elements connected to the rail ({nm}) are not supported by the simulator yet")
+    cb_name = str(_get(assembly, "carbody_name", "floor_body", default="carbody"))
+    if cb_name in names:
+        icb = names.index(cb_name)
+    else:
+        icb = int(np.argmax(ms))
+    cb_dofs = np.array([bd[icb][3], bd[icb][4], bd[icb][5]], dtype=np.int64)
+    if abs(xs[icb]) > 1e-9:
+        raise ModelError("the car body's CoG must be the longitudinal reference (x = 0)")
+
+    return SimModel(
+        dof_names=dof_names, ndof=n, k_csr=_csr(K), c_csr=_csr(C), m_diag=m_diag,
+        minv_diag=np.ascontiguousarray(minv_diag), minv=np.ascontiguousarray(minv), body_names=names,
+        body_x=np.array(xs), body_h=np.array(hs), body_m=np.array(ms), body_ixx=np.array(ixx),
+        body_izz=np.array(izz), bd=np.array(bd, dtype=np.int64).reshape(-1, 6), ws_names=ws_names,
+        ws_body=np.array(ws_body, dtype=np.int64), ws_tab=np.array(ws_tab, dtype=np.int64),
+        ws_b0=np.array(ws_b0), ws_r0=np.array(ws_r0), tab=tab, tab_h=tab_h, tab_u0=tab_u0, tab_du=tab_du,
+        tab_n=tab_n, Q0=Q0, nl_jac=nl_jac, nl_kind=nl_kind, nl_x=nl_x, nl_f=nl_f, nl_n=nl_n,
+        floor_labels=fl_labels, floor_positions=fl_pos, floor_jac=np.ascontiguousarray(fl_jac),
+        cb_dofs=cb_dofs, cb_h=float(hs[icb]), total_mass=float(np.sum(ms)), wheel_labels=[str(v) for v in wl],
+        wheel_x=np.asarray(wx, dtype=float), table_sources=[u.source for u in uniq],
+        gravity=float(_get(assembly, "gravity", default=G_STD)))
+
+
+# ---------------------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class TrackGrid:
+    s0: float
+    ds: float
+    n: int
+    geo: np.ndarray  # (7, n)
+    irr: np.ndarray  # (8, n)
+
+
+def sample_track(track, s_lo: float, s_hi: float, ds: float = 0.05, fade: float = 0.0,
+                 fade_start: float | None = None) -> TrackGrid:
+    """Pre-sample the track's geometry and irregularities on a uniform grid over [s_lo, s_hi] [m].
+
+    Geometry is the track's piecewise-linear design (curvature, cant angle φ = asin(cant/2b0));
+    its derivatives are taken on the grid (central differences), so the cant's second derivative
+    is a short pulse of the right area at the ends of each transition. θ = ∫κ ds and Y = ∫θ ds are
+    accumulated by the trapezoidal rule. Irregularities and their slopes come from the track's C2
+    spline (``Track.interp(name, s, deriv)``). With ``fade`` > 0 [m] the irregularities are faded in
+    by a raised-cosine window over [fade_start, fade_start + fade] (zero before; fade_start defaults
+    to s_lo; the simulator passes the front wheelset's starting position) so that a run starting from the static
+    equilibrium does not start with a step (the slope is that of the windowed signal).
+    """
+    n = int(math.floor((s_hi - s_lo) / ds)) + 2
+    s = s_lo + ds * np.arange(n)
+    ts = np.asarray(track.s, dtype=float)
+    lo, hi = ts[0], ts[-1]
+    sc = np.clip(s, lo, hi)
+    kap = np.interp(sc, ts, np.asarray(track.curvature, dtype=float))
+    cb = float(getattr(track, "contact_base", 1.5))
+    phi = np.arcsin(np.interp(sc, ts, np.asarray(track.cant, dtype=float)) / cb)
+    geo = np.zeros((7, n))
+    geo[0] = kap
+    geo[1] = np.gradient(kap, ds)
+    geo[2] = phi
+    geo[3] = np.gradient(phi, ds)
+    geo[4] = np.gradient(geo[3], ds)
+    th = np.concatenate([[0.0], np.cumsum(0.5 * (kap[1:] + kap[:-1]) * ds)])
+    geo[5] = th
+    geo[6] = np.concatenate([[0.0], np.cumsum(0.5 * (th[1:] + th[:-1]) * ds)])
+    irr = np.zeros((8, n))
+    for c, name in enumerate(("vert_left", "vert_right", "lat_left", "lat_right")):
+        data = getattr(track, name, None)
+        if data is None:
+            continue
+        data = np.asarray(data, dtype=float)
+        if not np.any(data):
+            continue
+        if hasattr(track, "interp"):
+            irr[c] = track.interp(name, sc, 0)
+            irr[4 + c] = track.interp(name, sc, 1)
+        else:  # pragma: no cover - plain array holders
+            irr[c] = np.interp(sc, ts, data)
+            irr[4 + c] = np.gradient(irr[c], ds)
+    if fade > 0:
+        x = np.clip((s - (s_lo if fade_start is None else fade_start)) / fade, 0.0, 1.0)
+        w = 0.5 - 0.5 * np.cos(np.pi * x)
+        dw = np.where((x > 0) & (x < 1), 0.5 * np.pi / fade * np.sin(np.pi * x), 0.0)
+        for c in range(4):
+            irr[4 + c] = w * irr[4 + c] + dw * irr[c]
+            irr[c] = w * irr[c]
+    return TrackGrid(s0=float(s[0]), ds=float(ds), n=n, geo=np.ascontiguousarray(geo),
+                     irr=np.ascontiguousarray(irr))
+
+
+def kernel_args(model: SimModel, grid: TrackGrid) -> dict[str, Any]:
+    """The keyword arrays shared by :func:`kernel.integrate` and :func:`kernel.eval_rhs`."""
+    kp, ki, kv = model.k_csr
+    cp, ci, cv = model.c_csr
+    return dict(geo=grid.geo, irr=grid.irr, gs0=grid.s0, gds=grid.ds, gn=grid.n, body_x=model.body_x,
+                body_h=model.body_h, body_m=model.body_m, body_ixx=model.body_ixx, body_izz=model.body_izz,
+                bd=model.bd, k_ptr=kp, k_idx=ki, k_val=kv, c_ptr=cp, c_idx=ci, c_val=cv, m_diag=model.m_diag,
+                minv_diag=model.minv_diag, minv=model.minv, ws_body=model.ws_body, ws_tab=model.ws_tab,
+                ws_b0=model.ws_b0, ws_r0=model.ws_r0, tab=model.tab, tab_h=model.tab_h, tab_u0=model.tab_u0,
+                tab_du=model.tab_du, tab_n=model.tab_n, dv0=model.dv0, alpha=model.alpha, F0=model.F0,
+                nl_jac=model.nl_jac, nl_cols=_nonzero_cols(model.nl_jac), nl_kind=model.nl_kind, nl_x=model.nl_x, nl_f=model.nl_f, nl_n=model.nl_n)
+
+
+def _nonzero_cols(jac: np.ndarray) -> np.ndarray:
+    """Column indices of the non-zero entries per row, padded with −1 (at least one column)."""
+    rows = [np.nonzero(r)[0] for r in jac]
+    m = max([len(r) for r in rows] + [1])
+    out = -np.ones((len(rows), m), dtype=np.int64)
+    for i, r in enumerate(rows):
+        out[i, : len(r)] = r
+    return out
+
+
+def floor_columns(floor_jac: np.ndarray) -> np.ndarray:
+    """DOF columns any floor point depends on."""
+    if floor_jac.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.nonzero(np.any(floor_jac != 0.0, axis=(0, 1)))[0].astype(np.int64)
+
+
+def static_contact(model: SimModel, damping_ratio: float = 0.2, creep_model: int = 1, mu: float = 0.4) -> None:
+    """Set the static penetration ``dv0`` of every wheel so that at q = 0 on straight track each
+    wheel carries its static load Q0 (patch 1), the Hunt–Crossley damping factor ``alpha`` for
+    ``damping_ratio`` of the wheelset's vertical contact mode, and the static generalised contact
+    force ``F0`` that the gravity and suspension preloads balance at q = 0 (subtracted in the kernel).
+    ``creep_model`` and ``mu`` are those of the run (steady spin-creep forces of the rolling wheelset
+    are part of that state).
+    """
+    nw = model.ws_body.size
+    dv0 = np.zeros((nw, 2))
+    alpha = np.zeros((nw, 2))
+    for w in range(nw):
+        t = model.ws_tab[w]
+        i0 = (0.0 - model.tab_u0[t]) / model.tab_du[t]
+        i = int(math.floor(i0))
+        f = i0 - i
+        m_ws = model.body_m[model.ws_body[w]]
+        for side in range(2):
+            def at(qi, k=0, t=t, side=side, i=i, f=f):
+                a = model.tab[t, qi, side, k]
+                return a[i] + f * (a[i + 1] - a[i])
+            gam = at(2)
+            ch = at(3)
+            gap = at(0)
+            hh = model.tab_h[t, side, i] + f * (model.tab_h[t, side, i + 1] - model.tab_h[t, side, i])
+            N0 = model.Q0[w, side] / math.cos(gam)
+            delta0 = (N0 / ch) ** (2.0 / 3.0)
+            dv0[w, side] = delta0 / math.cos(gam) + gap - hh
+            k_c = 1.5 * N0 / delta0  # linearised Hertz stiffness [N/m]
+            c_crit = 2.0 * math.sqrt(k_c * 0.5 * m_ws)
+            alpha[w, side] = damping_ratio * c_crit / N0
+    model.dv0 = dv0
+    model.alpha = alpha
+    model.F0 = np.zeros(model.ndof)
+    from ridequal.simulation import kernel
+
+    grid = TrackGrid(s0=0.0, ds=1.0, n=2, geo=np.zeros((7, 2)), irr=np.zeros((8, 2)))
+    qdd = np.zeros(model.ndof)
+    Qw = np.zeros((nw, 2))
+    Yw = np.zeros((nw, 2))
+    Nw = np.zeros((nw, 2, 2))
+    z = np.zeros(model.ndof)
+    # the rolling state at q = 0 may carry steady spin-creep forces whose vertical components change Q
+    # slightly: scale the normal forces until Q = Q0 (a few fixed-point steps; exact without spin)
+    patch0_gap = np.zeros((nw, 2))
+    for w in range(nw):
+        t = model.ws_tab[w]
+        i = int(math.floor(-model.tab_u0[t] / model.tab_du[t]))
+        patch0_gap[w] = model.tab[t, 0, :, 0, i]
+    for _it in range(8):
+        args = kernel_args(model, grid)
+        kernel.eval_rhs(z, z.copy(), 0.5, 30.0, model.gravity, mu, creep_model, qdd=qdd, Qw=Qw, Yw=Yw, Nw=Nw,
+                        **args)
+        if np.allclose(Qw, model.Q0, rtol=1e-11):
+            break
+        for w in range(nw):
+            t = model.ws_tab[w]
+            i0 = (0.0 - model.tab_u0[t]) / model.tab_du[t]
+            i = int(math.floor(i0))
+            f = i0 - i
+            for side in range(2):
+                a = model.tab[t, 3, side, 0]
+                ch = a[i] + f * (a[i + 1] - a[i])
+                g = model.tab[t, 2, side, 0]
+                cg = math.cos(g[i] + f * (g[i + 1] - g[i]))
+                N = Nw[w, side, 0] * model.Q0[w, side] / Qw[w, side]
+                dv0[w, side] += ((N / ch) ** (2.0 / 3.0) - (Nw[w, side, 0] / ch) ** (2.0 / 3.0)) / cg
+        model.dv0 = dv0
+    # with F0 = 0 the right-hand side at q = 0 is M⁻¹·(contact forces): recover them
+    M = np.linalg.inv(model.minv)
+    model.F0 = M @ qdd
+    if not np.allclose(Qw, model.Q0, rtol=1e-9):
+        raise ModelError("static contact set-up failed (wheel loads at q = 0 differ from Q0)")

@@ -1,0 +1,341 @@
+"""Run a vehicle over a track: validation, set-up, chunked integration with progress, RunData."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ridequal.errors import InputError, SimulationError
+from ridequal.simulation.model import (
+    build_model,
+    floor_columns,
+    kernel_args,
+    sample_track,
+    static_contact,
+)
+
+#: speeds above this are rejected as absurd [m/s] (450 km/h)
+SPEED_MAX = 125.0
+#: longest internal step chosen automatically [s]; shorter when the contact or creep terms need it
+DT_MAX = 1e-3
+#: automatic step: ω_Hertz·dt and (creep eigenvalue)·dt limits (RK4 is stable to 2.8 on both axes)
+HERTZ_OMEGA_DT = 1.5
+CREEP_LAMBDA_DT = 1.0
+CREEP_MODELS = {"linear": 0, "she": 1}
+#: wheelset spin: "free" = quasi-static spin balance (no net longitudinal creep force, unbraked wheelset);
+#: "constant" = rolling speed fixed at V/r0
+ROLLING = {"free": 0, "constant": 2}
+#: spin creepage: "kalker" = Kalker's c23 coupling (lateral force and spin moment); "neglected"
+SPIN = {"kalker": 0, "neglected": 4}
+
+
+def _load_track(track):
+    if isinstance(track, (str, os.PathLike)):
+        from ridequal.track import read_track
+
+        return read_track(track)
+    return track
+
+
+def _load_vehicle(vehicle):
+    if vehicle is None:
+        from ridequal.vehicle import default_vehicle_path, load_vehicle
+
+        return load_vehicle(default_vehicle_path())
+    if isinstance(vehicle, (str, os.PathLike)):
+        from ridequal.vehicle import load_vehicle
+
+        return load_vehicle(vehicle)
+    return vehicle
+
+
+def _contact_tables(vehicle, assembly):
+    """One contact table per wheelset: the vehicle may supply them (``contact_tables()``), otherwise
+    they are computed from each wheelset's wheel/rail profiles by :func:`ridequal.contact.contact_table`."""
+    fn = getattr(vehicle, "contact_tables", None)
+    if callable(fn):
+        return list(fn())
+    from ridequal.contact import contact_table
+    from ridequal.simulation.model import _get
+
+    base = getattr(vehicle, "path", None)
+    base = Path(base).parent if base else None
+
+    def resolve(spec):
+        spec = str(spec)
+        if spec.upper() in ("S1002", "UIC60", "60E1"):
+            return spec
+        pth = Path(spec)
+        if not pth.is_absolute() and base is not None and (base / pth).exists():
+            pth = base / pth
+        return pth
+
+    out = []
+    cache = {}
+    for w in _get(assembly, "wheelsets"):
+        wheel = resolve(_get(w, "wheel_profile", default="S1002"))
+        rail = resolve(_get(w, "rail_profile", default="UIC60"))
+        key = (str(wheel), str(rail), float(_get(w, "gauge", default=1.435)),
+               float(_get(w, "back_to_back", default=1.360)), float(_get(w, "r0")),
+               float(_get(w, "inclination", default=1 / 40)))
+        if key not in cache:
+            cache[key] = contact_table(wheel, rail, gauge=key[2], back_to_back=key[3], r0=key[4],
+                                       inclination=key[5])
+        out.append(cache[key])
+    return out
+
+
+def check_inputs(speed: float, friction: float, fs_out: float, dt: float | None):
+    """Validate the scalar run settings; return (dt, n_sub), (None, None) when dt is to be chosen."""
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed)) or speed <= 0:
+        raise InputError(f"speed must be > 0 m/s, got {speed}")
+    if speed > SPEED_MAX:
+        raise InputError(f"speed {speed:g} m/s ({3.6 * speed:g} km/h) is beyond the simulator's range "
+                         f"(≤ {SPEED_MAX:g} m/s = {3.6 * SPEED_MAX:g} km/h)")
+    if not (0.0 < friction < 1.0):
+        raise InputError(f"friction coefficient must lie in (0, 1), got {friction}")
+    if not (fs_out > 0 and math.isfinite(fs_out)):
+        raise InputError(f"fs_out must be > 0 Hz, got {fs_out}")
+    if dt is None:
+        return None, None
+    else:
+        if not (dt > 0 and math.isfinite(dt)) or dt > 0.01:
+            raise InputError(f"dt must lie in (0, 0.01] s, got {dt}")
+        ratio = 1.0 / (fs_out * dt)
+        n_sub = int(round(ratio))
+        if n_sub < 1 or abs(ratio - n_sub) > 1e-6 * ratio:
+            raise InputError(f"the output rate fs_out = {fs_out:g} Hz must divide the internal rate "
+                             f"1/dt = {1.0 / dt:g} Hz by an integer")
+    return float(dt), int(n_sub)
+
+
+def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_from=None, s_to=None,
+            tables=None, creep="she", contact_damping=0.2, grid_step=0.05, fade=10.0, rolling="free",
+            spin="kalker"):
+    """Validate and set up a run; returns a dict with the model, the track grid and the settings."""
+    dt, n_sub = check_inputs(speed, friction, fs_out, dt)
+    if creep not in CREEP_MODELS:
+        raise InputError(f"unknown creep model {creep!r}; expected one of {', '.join(CREEP_MODELS)}")
+    if spin not in SPIN:
+        raise InputError(f"unknown spin option {spin!r}; expected one of {', '.join(SPIN)}")
+    if rolling not in ROLLING:
+        raise InputError(f"unknown rolling option {rolling!r}; expected one of {', '.join(ROLLING)}")
+    track = _load_track(track)
+    vehicle = _load_vehicle(vehicle)
+    assembly = vehicle.assemble() if hasattr(vehicle, "assemble") else vehicle
+    if tables is None:
+        tables = _contact_tables(vehicle, assembly)
+    model = build_model(assembly, list(tables) if isinstance(tables, (list, tuple)) else [tables])
+    static_contact(model, contact_damping, CREEP_MODELS[creep] | ROLLING[rolling] | SPIN[spin], float(friction))
+    ts = np.asarray(track.s, dtype=float)
+    x_front = float(np.max(model.body_x))
+    x_rear = float(np.min(model.body_x))
+    lo = ts[0] - x_rear
+    hi = ts[-1] - x_front
+    where = getattr(track, "path", None)
+    if hi - lo <= 0:
+        raise InputError(f"the track ({ts[-1] - ts[0]:g} m) is shorter than the vehicle "
+                         f"({x_front - x_rear:g} m between its end wheelsets)", file=where)
+    s_from = lo if s_from is None else float(s_from)
+    s_to = hi if s_to is None else float(s_to)
+    if s_from < lo - 1e-9 or s_to > hi + 1e-9 or s_to <= s_from:
+        raise InputError(f"the car-body centre must run within [{lo:g}, {hi:g}] m of this track (every "
+                         f"wheelset on it); got from {s_from:g} to {s_to:g} m", file=where)
+    duration = (s_to - s_from) / speed
+    n_out = int(math.floor(duration * fs_out + 1e-9)) + 1
+    if n_out < 2:
+        raise InputError(f"the run from {s_from:g} to {s_to:g} m is shorter than two output samples")
+    # a stable, accurate explicit step: creep eigenvalue ≈ 2f/(m·V) per wheelset (f per wheel), and the
+    # wheelset's vertical contact mode ω = sqrt(2·k_H/m), k_H = 1.5·N0/δ0 per wheel
+    lam_creep = 0.0
+    om_hertz = 0.0
+    for w in range(model.ws_body.size):
+        t = model.ws_tab[w]
+        i = int(round(-model.tab_u0[t] / model.tab_du[t]))
+        kmax = float(np.max(model.tab[t, 4:6, :, 0, i]))
+        q0max = float(np.max(model.Q0[w]))
+        m_ws = float(model.body_m[model.ws_body[w]])
+        lam_creep = max(lam_creep, 2.0 * kmax * q0max ** (2.0 / 3.0) / (m_ws * speed))
+        ch = float(np.min(model.tab[t, 3, :, 0, i]))
+        delta0 = (q0max / ch) ** (2.0 / 3.0)
+        om_hertz = max(om_hertz, math.sqrt(2.0 * 1.5 * q0max / delta0 / m_ws))
+    if dt is None:
+        n_sub = max(1, int(math.ceil(1.0 / (fs_out * DT_MAX) - 1e-9)))
+        while (lam_creep / (fs_out * n_sub) > CREEP_LAMBDA_DT or om_hertz / (fs_out * n_sub) > HERTZ_OMEGA_DT):
+            n_sub += 1
+            if n_sub > 100000:
+                raise InputError(f"speed {speed:g} m/s is too low for the explicit integrator")
+        dt = 1.0 / (fs_out * n_sub)
+    elif lam_creep * dt > 2.5 or om_hertz * dt > 2.5:
+        need = min(2.5 / lam_creep, 2.5 / om_hertz)
+        raise InputError(f"dt = {dt:g} s is too long for the explicit integrator at {speed:g} m/s (creep "
+                         f"eigenvalue {lam_creep:.0f} 1/s, contact mode {om_hertz:.0f} rad/s); use dt < {need:.2e} s "
+                         "or leave dt to be chosen")
+    margin = 1.0
+    grid = sample_track(track, s_from + x_rear - margin, s_to + x_front + margin, grid_step, fade=fade,
+                        fade_start=s_from + x_front)
+    settings = dict(speed=float(speed), friction=float(friction), fs_out=float(fs_out), dt=dt,
+                    integrator="rk4-fixed", creep_model=creep, spin_creepage=spin, rolling=rolling,
+                    contact_damping_ratio=float(contact_damping), track_grid_step=grid_step, irregularity_fade_in=fade,
+                    s_from=s_from, s_to=s_to, gravity=model.gravity, contact_tables=model.table_sources)
+    return dict(track=track, vehicle=vehicle, assembly=assembly, model=model, grid=grid, dt=dt,
+                n_sub=n_sub, n_out=n_out, s_from=s_from, s_to=s_to, speed=float(speed),
+                friction=float(friction), fs_out=float(fs_out), creep=CREEP_MODELS[creep] | ROLLING[rolling] | SPIN[spin],
+                settings=settings)
+
+
+def integrate_prepared(p, q0=None, qd0=None, progress=None, chunk_seconds=2.0):
+    """Run the kernel over a prepared set-up; returns (outputs dict, timing dict)."""
+    from ridequal.simulation import kernel
+
+    model = p["model"]
+    n = model.ndof
+    nwh = 2 * model.ws_body.size
+    npnt = len(model.floor_labels)
+    n_out = p["n_out"]
+    n_sub = p["n_sub"]
+    nsteps = (n_out - 1) * n_sub + 1
+    q = np.zeros(n) if q0 is None else np.array(q0, dtype=float)
+    qd = np.zeros(n) if qd0 is None else np.array(qd0, dtype=float)
+    o = dict(Q=np.zeros((nwh, n_out)), Y=np.zeros((nwh, n_out)), wy=np.zeros((nwh // 2, n_out)),
+             wyaw=np.zeros((nwh // 2, n_out)), acc=np.zeros((npnt, 3, n_out)),
+             lift=np.zeros((nwh, n_out), dtype=np.int8), geo=np.zeros((3, n_out)), N=np.zeros((nwh, 2, n_out)))
+    args = kernel_args(model, p["grid"])
+    common = dict(dt=p["dt"], s_start=p["s_from"], V=p["speed"], g=model.gravity, mu=p["friction"],
+                  creep_model=p["creep"], fl_jac=model.floor_jac, fl_cols=floor_columns(model.floor_jac),
+                  fl_pos=model.floor_positions,
+                  cb_dofs=model.cb_dofs, cb_h=model.cb_h, n_sub=n_sub, out0=0, o_Q=o["Q"], o_Y=o["Y"],
+                  o_wy=o["wy"], o_wyaw=o["wyaw"], o_acc=o["acc"], o_lift=o["lift"], o_geo=o["geo"], o_N=o["N"])
+    chunk = max(n_sub, int(chunk_seconds / p["dt"]) // n_sub * n_sub)
+    t0 = time.perf_counter()
+    first = None
+    done = 0
+    while done < nsteps:
+        k = min(chunk, nsteps - done)
+        ta = time.perf_counter()
+        rc = kernel.integrate(q, qd, done, k, **common, **args)
+        if first is None:
+            first = time.perf_counter() - ta
+        if rc != 0:
+            s_bad = p["s_from"] + p["speed"] * p["dt"] * (done + k)
+            if rc == 3:
+                ws = [int(model.bd[b, 1]) for b in model.ws_body]
+                w = int(np.argmax([abs(q[i]) for i in ws]))
+                lim = -float(model.tab_u0[model.ws_tab[w]])
+                raise SimulationError(f"{model.ws_names[w]} left the tabulated contact range (|y| = "
+                                      f"{1e3 * abs(q[ws[w]]):.1f} mm > {1e3 * lim:.0f} mm) before s = {s_bad:.1f} m: "
+                                      "flange climbing / derailment")
+            what = ""
+            bad = [i for i in range(n) if not (abs(q[i]) < 1e3 and abs(qd[i]) < 1e6)]
+            if bad:
+                what = f" ({model.dof_names[bad[0]]} = {q[bad[0]]:.3g}, rate {qd[bad[0]]:.3g})"
+            raise SimulationError(f"the simulation diverged before s = {s_bad:.1f} m{what} (code {rc}); "
+                                  "check the vehicle definition and the speed")
+        done += k
+        if progress is not None:
+            progress(done * p["dt"], (nsteps - 1) * p["dt"])
+    wall = time.perf_counter() - t0
+    return o, dict(wall=wall, first_chunk=first, steps=nsteps, q=q, qd=qd)
+
+
+def to_rundata(p, o):
+    from ridequal.runfile import RunData
+
+    model = p["model"]
+    track = p["track"]
+    vehicle = p["vehicle"]
+    n_out = p["n_out"]
+    time_ = np.arange(n_out) / p["fs_out"]
+    s = p["s_from"] + p["speed"] * time_
+    tpath = getattr(track, "path", None)
+    attrs = dict(track_file=str(tpath) if tpath else str(getattr(track, "name", "track")),
+                 track_sha256=str(getattr(track, "sha256", "")),
+                 vehicle_name=str(getattr(vehicle, "name", "vehicle")),
+                 vehicle_sha256=str(getattr(vehicle, "sha256", "")),
+                 settings=p["settings"], lift_samples=int(np.count_nonzero(o["lift"])))
+    extra = {
+        "/wheels/lift": o["lift"],
+        "/wheels/Q0": model.Q0.reshape(-1),
+        "/wheels/N_patch": o["N"],
+        "/wheelsets/yaw": o["wyaw"],
+        "/wheelsets/labels": np.array(model.ws_names, dtype="S"),
+        "/track/curvature": o["geo"][1],
+        "/track/cant_angle": o["geo"][2],
+    }
+    return RunData(time=time_, fs=p["fs_out"], s=s, speed=p["speed"], wheel_labels=list(model.wheel_labels),
+                   wheel_x_offset=np.asarray(model.wheel_x, dtype=float), Q=o["Q"], Y=o["Y"],
+                   wheelset_y=o["wy"], floor_labels=list(model.floor_labels),
+                   floor_positions=model.floor_positions, floor_acc=o["acc"],
+                   vehicle_toml=getattr(vehicle, "toml_text", None), attrs=attrs, extra=extra)
+
+
+def simulate(track, vehicle=None, speed=None, *, friction=0.4, fs_out=500.0, dt=None, s_from=None,
+             s_to=None, settings=None, progress=None, tables=None, creep="she", initial=None):
+    """Simulate a vehicle running at constant speed over a track.
+
+    Parameters
+    ----------
+    track : Track or path-like
+        The track (``ridequal.track.read_track`` is used for a path).
+    vehicle : Vehicle, path-like or None
+        The vehicle definition; None uses the bundled coach.
+    speed : float
+        Running speed [m/s] (0 < speed ≤ 125).
+    friction : float
+        Wheel–rail friction coefficient μ [-], 0 < μ < 1.
+    fs_out : float
+        Output sampling rate [Hz]; must divide the internal rate 1/dt by an integer.
+    dt : float, optional
+        Internal time step [s]; default the longest 1/(fs_out·n) ≤ 1 ms that keeps the contact mode
+        and the creep damping well inside RK4's stability region (docs/simulation.md).
+    s_from, s_to : float, optional
+        Range of the car-body centre [m]; default the whole track with every wheelset on it.
+    settings : dict, optional
+        Further settings as an explicit object: ``creep`` ("she" or "linear"), ``spin`` ("kalker" or
+        "neglected"), ``rolling`` ("free": quasi-static spin balance, or "constant"),
+        ``contact_damping`` (damping ratio of the contact mode, 0.2), ``grid_step`` [m] (0.05),
+        ``fade_in`` [m] (10).
+    progress : callable, optional
+        ``progress(done, total)`` in simulated seconds.
+    tables : list, optional
+        Contact tables per wheelset (default: from the vehicle's profiles).
+    initial : tuple of arrays, optional
+        Initial (q, qd) [SI] instead of the static equilibrium.
+
+    Returns
+    -------
+    RunData
+        Every dataset of the run-file contract plus ``/wheels/lift``, ``/wheels/N_patch``,
+        ``/wheelsets/yaw``, ``/track/curvature``, ``/track/cant_angle``.
+    """
+    if speed is None:
+        raise InputError("speed is required [m/s]")
+    extra = dict(settings or {})
+    creep = extra.pop("creep", creep)
+    cdamp = float(extra.pop("contact_damping", 0.2))
+    gstep = float(extra.pop("grid_step", 0.05))
+    fade = float(extra.pop("fade_in", 10.0))
+    rolling = extra.pop("rolling", "free")
+    spin = extra.pop("spin", "kalker")
+    if extra:
+        raise InputError(f"unknown settings {', '.join(sorted(extra))}; expected creep, contact_damping, "
+                         "grid_step, fade_in, rolling, spin")
+    p = prepare(track, vehicle, speed, friction=friction, fs_out=fs_out, dt=dt, s_from=s_from, s_to=s_to,
+                tables=tables, creep=creep, contact_damping=cdamp, grid_step=gstep, fade=fade, rolling=rolling, spin=spin)
+    q0, qd0 = (None, None) if initial is None else initial
+    o, timing = integrate_prepared(p, q0, qd0, progress)
+    run = to_rundata(p, o)
+    run.attrs["wall_time"] = timing["wall"]
+    return run
+
+
+def run_to_file(track, vehicle, speed, path, **kw) -> Path:
+    """:func:`simulate` and write the run file atomically (nothing is written on error)."""
+    from ridequal.runfile import write_run
+
+    run = simulate(track, vehicle, speed, **kw)
+    return write_run(path, run, run.attrs["settings"])

@@ -1,0 +1,237 @@
+"""Running stability: linear critical speed from eigenvalues, nonlinear critical speed from runs.
+
+Linear analysis
+    The simulator's own right-hand side is linearised numerically (central differences) about the
+    static equilibrium on straight track, with every wheelset's contact replaced by an equivalent
+    cone of the chosen conicity λ (Hertz and Kalker constants of the real table at u = 0) and linear
+    creep without saturation (spin neglected). The state matrix
+    ``A = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]`` is then searched over the speed: the linear critical speed is
+    the lowest speed at which an oscillatory eigenvalue (|Im| > 0.5 rad/s) reaches a zero real part.
+    Doing it with the simulator's own equations means the eigenvalues and the time-domain runs
+    describe exactly the same model.
+
+Nonlinear analysis
+    A sequence of runs on an ideal straight track, each started from a lateral offset of every
+    wheelset, with the full nonlinear contact (tables, saturation). A run is "unstable" when the
+    lateral oscillation of some wheelset is still at least ``threshold`` at the end. Bisection in
+    speed between a stable and an unstable speed gives the nonlinear critical speed (the lowest
+    speed at which a hunting limit cycle is sustained from that disturbance).
+
+References
+----------
+.. [1] Wickens A.H., Fundamentals of Rail Vehicle Dynamics, Swets & Zeitlinger 2003, ch. 3–5.
+.. [2] Iwnicki S. (ed.), Handbook of Railway Vehicle Dynamics, 2nd ed., CRC Press 2019, ch. 9.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ridequal.errors import InputError
+from ridequal.simulation.model import (
+    ContactArrays,
+    TrackGrid,
+    build_model,
+    contact_arrays_from_table,
+    kernel_args,
+    static_contact,
+)
+
+
+def _assembly_and_tables(vehicle, tables):
+    from ridequal.simulation.run import _contact_tables, _load_vehicle
+
+    vehicle = _load_vehicle(vehicle)
+    assembly = vehicle.assemble() if hasattr(vehicle, "assemble") else vehicle
+    if tables is None:
+        tables = _contact_tables(vehicle, assembly)
+    if not isinstance(tables, (list, tuple)):
+        tables = [tables]
+    return vehicle, assembly, [contact_arrays_from_table(t) for t in tables]
+
+
+def state_matrix(model, speed: float, eps: float = 1e-7) -> np.ndarray:
+    """State matrix (2n × 2n) of the linearised model at ``speed`` [m/s] (linear creep)."""
+    from ridequal.simulation import kernel
+
+    n = model.ndof
+    nw = model.ws_body.size
+    grid = TrackGrid(s0=0.0, ds=1.0, n=2, geo=np.zeros((7, 2)), irr=np.zeros((8, 2)))
+    args = kernel_args(model, grid)
+    qdd = np.zeros(n)
+    Qw = np.zeros((nw, 2))
+    Yw = np.zeros((nw, 2))
+    Nw = np.zeros((nw, 2, 2))
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    for j in range(2 * n):
+        cols = []
+        for sgn in (1.0, -1.0):
+            x = np.zeros(2 * n)
+            x[j] = sgn * eps
+            kernel.eval_rhs(x[:n].copy(), x[n:].copy(), 0.5, float(speed), model.gravity, 0.4, 0, qdd=qdd, Qw=Qw,
+                            Yw=Yw, Nw=Nw, **args)
+            cols.append(qdd.copy())
+        A[n:, j] = (cols[0] - cols[1]) / (2 * eps)
+    return A
+
+
+def _max_real(model, speed, min_imag=0.5):
+    ev = np.linalg.eigvals(state_matrix(model, speed))
+    osc = ev[np.abs(ev.imag) > min_imag]
+    if osc.size == 0:
+        return -np.inf, 0.0
+    k = int(np.argmax(osc.real))
+    return float(osc.real[k]), float(abs(osc.imag[k]) / (2 * math.pi))
+
+
+def linear_critical_speed(vehicle=None, conicity: float = 0.2, *, tables=None, v_min: float = 1.0,
+                          v_max: float = 150.0, n_scan: int = 60, rtol: float = 1e-4) -> dict:
+    """Linear critical speed from the eigenvalues at an equivalent conicity.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, path, Assembly or None
+        The vehicle (None: bundled coach).
+    conicity : float
+        Equivalent conicity λ [-] (EN 15302), 0 < λ < 1.
+    tables : list, optional
+        Contact tables per wheelset supplying Hertz and Kalker constants (default from the profiles).
+    v_min, v_max : float
+        Speed range searched [m/s].
+
+    Returns
+    -------
+    dict
+        ``speed`` [m/s] (None when stable over the range), ``frequency`` [Hz] of the critical mode,
+        ``conicity``, ``v_max`` and the scan (speeds, largest real parts [1/s]).
+    """
+    if not (0.0 < conicity < 1.0):
+        raise InputError(f"conicity must lie in (0, 1), got {conicity}")
+    _v, assembly, arrs = _assembly_and_tables(vehicle, tables)
+    cones = [a.equivalent_cone(conicity) for a in arrs]
+    model = build_model(assembly, cones)
+    static_contact(model, creep_model=0)
+    speeds = np.linspace(v_min, v_max, n_scan)
+    reals = []
+    crit = None
+    for k, v in enumerate(speeds):
+        re, _f = _max_real(model, v)
+        reals.append(re)
+        if re > 0:
+            lo = speeds[k - 1] if k > 0 else v_min
+            hi = v
+            if k == 0:
+                crit = (v_min, _f)
+                break
+            while hi - lo > rtol * hi:
+                mid = 0.5 * (lo + hi)
+                if _max_real(model, mid)[0] > 0:
+                    hi = mid
+                else:
+                    lo = mid
+            crit = (0.5 * (lo + hi), _max_real(model, hi)[1])
+            break
+    return dict(speed=None if crit is None else float(crit[0]),
+                frequency=None if crit is None else float(crit[1]), conicity=float(conicity),
+                v_min=float(v_min), v_max=float(v_max), scan_speed=speeds[: len(reals)].tolist(),
+                scan_max_real=reals)
+
+
+def _run_amplitude(model_inputs, speed, length, y0, friction, dt, settings=None):
+    from ridequal.simulation.run import simulate
+
+    track, assembly, tables = model_inputs
+    a = assembly
+    names = list(a.dof_names)
+    q0 = np.zeros(len(names))
+    for i, nm in enumerate(names):
+        if nm.startswith("wheelset") and nm.endswith(".y"):
+            q0[i] = y0
+    from ridequal.errors import SimulationError
+
+    x_front = max(float(np.max(np.asarray(a.wheel_x_offset, dtype=float))), 0.0)
+    try:
+        run = simulate(track, a, speed, friction=friction, tables=tables, initial=(q0, np.zeros_like(q0)),
+                       dt=dt, s_to=float(track.s[0]) + length - x_front - 1.0, settings=settings)
+    except SimulationError:
+        return math.inf  # the motion grew until a wheelset left the rails: unstable
+    y = run.wheelset_y
+    tail = y[:, int(0.8 * run.n):]
+    return float(np.max(np.ptp(tail, axis=1)) / 2.0)
+
+
+def nonlinear_critical_speed(vehicle=None, *, tables=None, v_low: float = 10.0, v_high: float = 80.0,
+                             length: float = 600.0, y0: float = 0.006, threshold: float = 5e-4,
+                             friction: float = 0.4, rtol: float = 0.01, dt=None, settings=None) -> dict:
+    """Nonlinear critical speed from a sequence of runs on an ideal straight track.
+
+    Each run starts with every wheelset displaced by ``y0`` [m]; the run is unstable when the
+    half peak-to-peak lateral motion of some wheelset over its last 20 % is ≥ ``threshold`` [m].
+    Bisection between ``v_low`` (must be stable) and ``v_high`` [m/s] to a relative ``rtol``.
+    ``settings`` are passed to :func:`ridequal.simulation.simulate` (e.g. ``{"creep": "linear"}``).
+
+    Returns
+    -------
+    dict
+        ``speed`` [m/s] (None if stable up to v_high), the runs (speed, amplitude).
+    """
+    from ridequal.track.core import Track
+
+    _v, assembly, arrs = _assembly_and_tables(vehicle, tables)
+    wx = np.asarray(assembly.wheel_x_offset, dtype=float)
+    s = np.arange(float(np.min(wx)) - 1.0, length + 0.25, 0.25)
+    track = Track.from_arrays(s, name="ideal straight")
+    inputs = (track, assembly, arrs)
+    runs = []
+
+    def unstable(v):
+        amp = _run_amplitude(inputs, v, length, y0, friction, dt, settings)
+        runs.append((float(v), amp))
+        return amp >= threshold
+
+    if not unstable(v_high):
+        return dict(speed=None, runs=runs, v_low=v_low, v_high=v_high)
+    if unstable(v_low):
+        return dict(speed=float(v_low), runs=runs, v_low=v_low, v_high=v_high, note="unstable at v_low")
+    lo, hi = v_low, v_high
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if unstable(mid):
+            hi = mid
+        else:
+            lo = mid
+    return dict(speed=float(0.5 * (lo + hi)), runs=runs, v_low=v_low, v_high=v_high)
+
+
+def klingel_wavelength(r0: float, b: float, conicity: float) -> float:
+    """Klingel's kinematic wavelength L = 2π·sqrt(r0·b/λ) [m].
+
+    References
+    ----------
+    Klingel J., Über den Lauf der Eisenbahnwagen auf gerader Bahn, Organ für die Fortschritte des
+    Eisenbahnwesens 38 (1883); Wickens (2003) §3.2.
+    """
+    return 2.0 * math.pi * math.sqrt(r0 * b / conicity)
+
+
+def restrained_wheelset_critical_speed(m, I, ky, kpsi, f, b, r0, conicity) -> float:
+    """Closed-form critical speed [m/s] of an elastically restrained wheelset with linear creep.
+
+    From the Routh–Hurwitz boundary of m·ÿ + (2f/V)ẏ − 2fψ + k_y·y = 0,
+    I·ψ̈ + (2f·b²/V)ψ̇ + (2f·b·λ/r0)·y + k_ψ·ψ = 0 (docs/simulation.md derives it):
+
+    V_c² = (r0·b/λ)·(k_ψ + b²k_y)/(m·b² + I) / (1 − r0·b·(m·k_ψ − I·k_y)² / (4f²λ(m·b² + I)²)).
+    """
+    P = m * b * b + I
+    Qk = kpsi + b * b * ky
+    den = 1.0 - r0 * b * (m * kpsi - I * ky) ** 2 / (4.0 * f * f * conicity * P * P)
+    if den <= 0:
+        return math.inf
+    return math.sqrt((r0 * b / conicity) * Qk / P / den)
+
+
+__all__ = ["linear_critical_speed", "nonlinear_critical_speed", "state_matrix", "klingel_wavelength",
+           "restrained_wheelset_critical_speed", "ContactArrays"]

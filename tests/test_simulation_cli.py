@@ -1,0 +1,244 @@
+"""``ridequal simulate`` and ``ridequal vehicle stability``; the bundled coach over the sample line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ridequal.cli.main import main
+
+
+def _write_track(path: Path, length: float, step: float = 0.5):
+    s = np.arange(0.0, length + step / 2, step)
+    lines = ["s,curvature,cant,vert_left,vert_right,lat_left,lat_right"]
+    lines += [f"{v:.3f},0,0,0,0,0,0" for v in s]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _one_error_line(err: str) -> str:
+    """The error is one line 'Error: ...' (the speed announcement may precede it), no traceback."""
+    lines = err.strip().splitlines()
+    errors = [ln for ln in lines if ln.startswith("Error:")]
+    assert len(errors) == 1 and lines[-1] == errors[0] and "Traceback" not in err
+    return errors[0]
+
+
+def _coach_text():
+    from ridequal.vehicle import default_vehicle_path
+
+    return Path(default_vehicle_path()).read_text()
+
+
+def test_simulate_writes_a_run_file_and_one_json_object(tmp_path, capsys):
+    tr = _write_track(tmp_path / "t.csv", 120.0)
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", str(tr), "--speed", "80", "-o", str(out), "--json", "--quiet"])
+    cap = capsys.readouterr()
+    assert rc == 0
+    summary = json.loads(cap.out)
+    assert summary["speed_kmh"] == pytest.approx(80.0) and summary["lift_samples"] == 0
+    from ridequal.runfile import read_run
+
+    run = read_run(out)
+    assert run.Q.shape[0] == 8 and run.floor_acc.shape[:2] == (15, 3)
+    # straight ideal track, real coach on S1002/UIC60: static loads, the wheelsets stay centred, the
+    # lateral forces of each wheelset cancel, left/right mirror (static equilibrium)
+    np.testing.assert_allclose(run.Q, 54546.05, rtol=1e-4)
+    assert np.max(np.abs(run.wheelset_y)) < 1e-12
+    np.testing.assert_allclose(run.Y[0::2], -run.Y[1::2], atol=1e-6)
+    np.testing.assert_allclose(run.Q[0::2], run.Q[1::2], rtol=1e-12)
+    assert run.attrs["settings"]["speed"] == pytest.approx(80 / 3.6)
+
+
+def test_simulate_default_speed_is_announced(tmp_path, capsys):
+    tr = _write_track(tmp_path / "t.csv", 60.0)
+    rc = main(["simulate", str(tr), "-o", str(tmp_path / "r.h5"), "--quiet"])
+    assert rc == 0
+    assert "85.0 km/h" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, text", [
+    (["--speed", "0"], "speed"),
+    (["--speed", "-10"], "speed"),
+    (["--speed", "2000"], "beyond"),
+    (["--friction", "0"], "friction"),
+    (["--friction", "1.0"], "friction"),
+])
+def test_bad_settings_exit_2_without_output(tmp_path, capsys, args, text):
+    tr = _write_track(tmp_path / "t.csv", 100.0)
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", str(tr), "-o", str(out), "--quiet"] + args)
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    assert text in _one_error_line(err).lower()
+
+
+def test_track_shorter_than_the_vehicle_exit_2(tmp_path, capsys):
+    tr = _write_track(tmp_path / "short.csv", 15.0)
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", str(tr), "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists() and "shorter than the vehicle" in _one_error_line(err)
+
+
+def test_unparsable_profile_file_exit_2(tmp_path, capsys):
+    bad = tmp_path / "broken.prw"
+    bad.write_text("this is not a profile\n1.0, abc\n")
+    veh = tmp_path / "coach.toml"
+    veh.write_text(_coach_text().replace('wheel_profile = "S1002"', f'wheel_profile = "{bad.as_posix()}"'))
+    tr = _write_track(tmp_path / "t.csv", 100.0)
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", str(tr), "--vehicle", str(veh), "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    assert "broken.prw" in _one_error_line(err)
+
+
+def test_vehicle_stability_json(capsys):
+    rc = main(["vehicle", "stability", "--conicity", "0.1,0.3", "--json", "--quiet"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    v = [row["critical_speed"] for row in out["linear"]]
+    # a higher conicity destabilises: the critical speed falls (Wickens 2003, ch. 5)
+    assert v[0] is not None and v[1] is not None and v[1] < v[0]
+
+
+def test_vehicle_stability_rejects_bad_conicity(capsys):
+    rc = main(["vehicle", "stability", "--conicity", "1.5"])
+    assert rc == 2 and capsys.readouterr().err.startswith("Error:")
+
+
+def test_sample_line_at_85_kmh():
+    """Issue 5 / seed 001: the bundled coach over the whole sample line at 85 km/h: no wheel lift,
+    the largest derailment quotient in the tightest curve (R = 300 m), of the order of seed 001's
+    (max Y/Q ≈ 0.55); the quasi-static track-shifting balance holds on average in that curve."""
+    from ridequal.simulation.run import simulate
+    from ridequal.track import read_track, sample_line_path
+
+    tr = read_track(sample_line_path())
+    run = simulate(tr, None, 85 / 3.6, fs_out=100.0)
+    assert run.attrs["lift_samples"] == 0 and np.min(run.Q) > 0
+    sgn = np.where(np.array([lab.endswith("L") for lab in run.wheel_labels]), 1.0, -1.0)[:, None]
+    yq = sgn * run.Y / run.Q
+    j = int(np.argmax(np.max(yq, axis=0)))
+    curves = tr.curves()
+    tight = min(curves, key=lambda c: abs(c.radius))
+    assert abs(tight.radius) == pytest.approx(300.0, rel=0.01)
+    assert tight.s_start - 15.0 <= run.s[j] <= tight.s_end + 15.0
+    assert 0.4 < float(np.max(yq)) < 0.7
+
+
+def test_time_step_halving_bundled_coach_in_the_tightest_curve():
+    """Convergence (issue 5) on the real model: the bundled coach on S1002/UIC60 through the entry
+    of the sample line's R = 300 m curve (flange contact, irregularities): dt 1 → 0.5 ms changes
+    the 99.85th percentile of Y/Q and the floor-acceleration r.m.s. by under 1 %. The default step
+    (chosen automatically, 1 ms here) against half of it."""
+    from ridequal.simulation.run import simulate
+    from ridequal.track import read_track, sample_line_path
+
+    tr = read_track(sample_line_path())
+    r1 = simulate(tr, None, 85 / 3.6, s_from=1380.0, s_to=1560.0)
+    dt = r1.attrs["settings"]["dt"]
+    assert dt == pytest.approx(1e-3)
+    r2 = simulate(tr, None, 85 / 3.6, s_from=1380.0, s_to=1560.0, dt=dt / 2)
+    sgn = np.where(np.array([lab.endswith("L") for lab in r1.wheel_labels]), 1.0, -1.0)[:, None]
+    p1 = np.percentile(sgn * r1.Y / r1.Q, 99.85, axis=1)
+    p2 = np.percentile(sgn * r2.Y / r2.Q, 99.85, axis=1)
+    assert np.max(p1) > 0.4  # flange contact is in the stretch
+    np.testing.assert_allclose(p1, p2, rtol=0.01)
+    for a1, a2 in ((r1.floor_acc, r2.floor_acc),
+                   (r1.floor_acc - r1.floor_acc.mean(axis=2, keepdims=True),
+                    r2.floor_acc - r2.floor_acc.mean(axis=2, keepdims=True))):
+        np.testing.assert_allclose(np.sqrt(np.mean(a1**2, axis=2)), np.sqrt(np.mean(a2**2, axis=2)), rtol=0.01)
+
+
+def test_bundled_coach_steady_canted_curve_balance():
+    """vehicle.md §4 with the real model (bundled coach, S1002/UIC60, bump stops): a left-hand
+    R = 600 m curve with 100 mm cant at 100 km/h; over the steady part ΣY = −M·a_nc (2 %) and
+    ΣQ = M(g cos φ + V²/R sin φ) (0.5 %), outer (right) wheels loaded."""
+    import math
+
+    from ridequal.simulation.run import simulate
+    from ridequal.track.core import Track
+    from ridequal.vehicle import default_vehicle_path, load_vehicle
+
+    veh = load_vehicle(default_vehicle_path())
+    asm = veh.assemble()
+    M = sum(b.mass for b in asm.bodies)
+    g = asm.gravity
+    R, h, V = 600.0, 0.1, 100 / 3.6
+    s = np.arange(0.0, 700.0, 0.25)
+    tr = Track.from_arrays(s, curvature=np.interp(s, [0, 100, 200, 700], [0, 0, 1 / R, 1 / R]),
+                           cant=np.interp(s, [0, 100, 200, 700], [0, 0, h, h]))
+    run = simulate(tr, veh, V)
+    steady = run.s > 450.0
+    phi = math.asin(h / 1.5)
+    a_nc = V**2 / R * math.cos(phi) - g * math.sin(phi)
+    assert run.Y[:, steady].sum(axis=0).mean() == pytest.approx(-M * a_nc, rel=0.02)
+    assert run.Q[:, steady].sum(axis=0).mean() == pytest.approx(M * (g * math.cos(phi) + V**2 / R * math.sin(phi)),
+                                                                rel=0.005)
+    Q = run.Q[:, steady].mean(axis=1)
+    assert np.all(Q[1::2] > Q[0::2])
+
+
+def test_derailing_speed_is_a_one_line_error_without_output(tmp_path, capsys):
+    """160 km/h through the sample line's R = 300 m, 160 mm curve (cant deficiency ≈ 0.85 m, far
+    beyond any vehicle): the leading wheelset climbs off the rail; the run stops with one error line,
+    exit 2, and no run file."""
+    from ridequal.track import sample_line_path
+
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", str(sample_line_path()), "--speed", "160", "--from", "1350", "--to", "1650",
+               "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    line = _one_error_line(err)
+    assert "left the tabulated contact range" in line and "derailment" in line
+
+
+@pytest.mark.parametrize("f", [3.0, 6.0, 10.0])
+def test_floor_vertical_response_matches_the_linear_frequency_response(f):
+    """Independent check of the irregularity excitation, the suspension forces and the floor
+    accelerometer: a vertical sine of both rails (1 mm, wavelength V/f) gives the floor z
+    acceleration (2πf)²·|H(f)|·A of ridequal.vehicle.analysis.frequency_response (linear model with
+    the wheelsets' time delays), within 2 % once the transient has decayed."""
+    from ridequal.simulation.run import simulate
+    from ridequal.track.core import Track
+    from ridequal.vehicle import default_vehicle_path, load_vehicle
+    from ridequal.vehicle.analysis import frequency_response
+
+    veh = load_vehicle(default_vehicle_path())
+    V, A = 85 / 3.6, 1e-3
+    s = np.arange(0.0, 400.0, 0.1)
+    z = A * np.sin(2 * np.pi * s * f / V)
+    run = simulate(Track.from_arrays(s, vert_left=z, vert_right=z), veh, V, settings={"fade_in": 30.0})
+    az = run.floor_acc[0, 2, run.time > run.time[-1] - 6.0]
+    lin = (2 * np.pi * f) ** 2 * frequency_response(veh.assemble(), "P1", [f], "vertical", speed=V).magnitude("z")[0] * A
+    assert 0.5 * (az.max() - az.min()) == pytest.approx(lin, rel=0.02)
+
+
+def test_bundled_coach_mirrored_track_gives_mirrored_forces():
+    """Left/right symmetry of the whole real model (S1002/UIC60 tables used mirrored for the right
+    wheel, spin creep, saturation): a mirrored irregular curved track gives mirrored wheel forces."""
+    from ridequal.simulation.run import simulate
+    from ridequal.track.core import Track
+
+    s = np.arange(0.0, 260.0, 0.25)
+    zl = 2e-3 * np.sin(2 * np.pi * s / 17.0)
+    zr = 1.5e-3 * np.sin(2 * np.pi * s / 23.0 + 1.0)
+    yl = 1.5e-3 * np.sin(2 * np.pi * s / 31.0)
+    yr = 1.5e-3 * np.sin(2 * np.pi * s / 29.0 + 0.5)
+    kap = np.interp(s, [0, 60, 120, 260], [0, 0, 1 / 500, 1 / 500])
+    cant = np.interp(s, [0, 60, 120, 260], [0, 0, 0.1, 0.1])
+    t1 = Track.from_arrays(s, curvature=kap, cant=cant, vert_left=zl, vert_right=zr, lat_left=yl, lat_right=yr)
+    t2 = Track.from_arrays(s, curvature=-kap, cant=-cant, vert_left=zr, vert_right=zl, lat_left=-yr,
+                           lat_right=-yl)
+    r1, r2 = simulate(t1, None, 25.0), simulate(t2, None, 25.0)
+    assert np.max(r1.extra["/wheels/N_patch"][:, 1]) > 0  # flange/second-patch contact occurs
+    np.testing.assert_allclose(r1.Q[0::2], r2.Q[1::2], rtol=1e-6, atol=1e-2)
+    np.testing.assert_allclose(r1.Y[0::2], -r2.Y[1::2], rtol=1e-6, atol=1e-2)
+    np.testing.assert_allclose(r1.wheelset_y, -r2.wheelset_y, atol=1e-9)
