@@ -248,7 +248,6 @@ def test_help_has_an_example_of_this_command(path):
 # Defects found in parts still being written (reported to their owners): xfail, not strict, so that the
 # suite stays green while they work and an XPASS shows when they are fixed.
 KNOWN_WRAPPED = {
-    ("simulate",): "ridequal/cli/simulate.py: the second example is rewrapped (epilog without '\\b')",
 }
 
 
@@ -354,7 +353,6 @@ def test_json_success_is_one_object_on_stdout(path, inputs, tmp_path):
 QUIET_SKIP = {("run",): "slow",
               ("report",): "slow", ("compare",): "slow", ("vehicle", "response"): "slow"}
 KNOWN_NOT_QUIET = {
-    ("simulate",): "ridequal/cli/simulate.py: prints the 'speed: ...' line on stderr with --quiet",
 }
 QUIET_PATHS = [p for p in JSON_PATHS if p in JSON_OK and p not in QUIET_SKIP and "--quiet" in _opts(ALL[p])]
 
@@ -444,9 +442,6 @@ BAD_KINDS = ("missing", "directory", "empty", "garbage")
 
 # Defects found in parts still being written (reported to their owners), as above.
 KNOWN_DEFECTS = {
-    ("simulate --vehicle", "missing"): "ridequal/cli/simulate.py: prints the speed line before the error",
-    ("simulate --vehicle", "empty"): "ridequal/cli/simulate.py: prints the speed line before the error",
-    ("simulate --vehicle", "garbage"): "ridequal/cli/simulate.py: prints the speed line before the error",
 }
 
 

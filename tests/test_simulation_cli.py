@@ -58,7 +58,7 @@ def test_simulate_default_speed_is_announced(tmp_path, capsys):
     tr = _write_track(tmp_path / "t.csv", 60.0)
     rc = main(["simulate", str(tr), "-o", str(tmp_path / "r.h5"), "--quiet"])
     assert rc == 0
-    assert "85.0 km/h" in capsys.readouterr().err
+    assert "85.0 km/h (23.61 m/s)" in capsys.readouterr().out  # --quiet: on stdout only
 
 
 @pytest.mark.parametrize("args, text", [

@@ -12,8 +12,8 @@ DEFAULT_SPEED_KMH = 85.0
 
 
 @click.command("simulate", cls=RidequalCommand,
-               epilog="Example: ridequal simulate track.csv --speed 85 -o run.h5\n\n"
-                      "Example: ridequal simulate track.csv --vehicle my_coach.toml --friction 0.3 "
+               epilog="\b\nExamples:\n  ridequal simulate track.csv --speed 85 -o run.h5\n"
+                      "  ridequal simulate track.csv --vehicle my_coach.toml --friction 0.3 "
                       "--from 500 --to 1500 -o run.h5 --json")
 @click.argument("track", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--vehicle", "vehicle", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -50,9 +50,13 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
         raise click.BadParameter(f"{speed:g} km/h; expected a positive speed in km/h", param_hint="--speed")
     if not (0.0 < friction < 1.0):
         raise click.BadParameter(f"{friction:g}; expected 0 < μ < 1", param_hint="--friction")
-    if output.exists() and output.is_dir():
-        raise InputError("the output path is a folder; expected a file name", file=output)
+    from ridequal.io.atomic import check_output_target
+    from ridequal.vehicle import load_vehicle
+
+    check_output_target(output)
     tr = read_track(track)
+    if vehicle is not None:
+        vehicle = load_vehicle(vehicle)
     if speed is None:
         if tr.line_speed is not None and np.all(np.isfinite(tr.line_speed)) and np.min(tr.line_speed) > 0:
             lo = tr.s[0] if s_from is None else s_from
@@ -66,7 +70,7 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
     else:
         v = speed / 3.6
         how = "--speed"
-    info(f"speed: {3.6 * v:.1f} km/h ({v:.2f} m/s), {how}")  # always said, even with --quiet
+    info(f"speed: {3.6 * v:.1f} km/h ({v:.2f} m/s), {how}", quiet=quiet or as_json)  # in the JSON too
     check_inputs(v, friction, fs_out, dt)
     progress = Progress("simulating", quiet=quiet)
     try:
@@ -89,6 +93,7 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
         "vehicle": run.attrs.get("vehicle_name"),
         "speed": v,
         "speed_kmh": 3.6 * v,
+        "speed_source": how,
         "friction": friction,
         "s_from": float(run.s[0]),
         "s_to": float(run.s[-1]),
@@ -107,7 +112,7 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
         emit_json(summary)
     else:
         click.echo(f"wrote {output}: {run.n} samples at {run.fs:g} Hz, s = {run.s[0]:.1f} … {run.s[-1]:.1f} m, "
-                   f"{3.6 * v:.1f} km/h")
+                   f"{3.6 * v:.1f} km/h ({v:.2f} m/s)")
         click.echo(f"max Y/Q {summary['max_YQ']:.3f} (wheel {summary['max_YQ_wheel']} at s = "
                    f"{summary['max_YQ_s']:.1f} m); min Q {summary['Q_min'] / 1e3:.1f} kN; "
                    f"wheel-lift samples {summary['lift_samples']}")

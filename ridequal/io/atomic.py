@@ -33,6 +33,39 @@ def _why(folder: Path, e: OSError) -> str:
     return e.strerror or str(e)
 
 
+def check_output_target(target: str | os.PathLike, folder: bool = False) -> Path:
+    """Check, before any work is done, that ``target`` can be written; creates nothing.
+
+    Parameters
+    ----------
+    target : path-like
+        The file (``folder=False``) or output folder (``folder=True``) a command will write.
+    folder : bool
+        Whether ``target`` is an output folder.
+
+    Raises
+    ------
+    OutputPathError
+        Naming the target: a folder where a file is wanted (or the reverse), a file in the way of a
+        parent folder, or a location that is not writable.
+    """
+    target = Path(target)
+    if target.exists():
+        if folder and not target.is_dir():
+            raise OutputPathError("is a file; expected an output folder", file=target)
+        if not folder and target.is_dir():
+            raise OutputPathError("is a folder; expected the name of a file to write", file=target)
+    parent = target if folder and target.exists() else target.parent
+    for p in (parent, *parent.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise OutputPathError(f"cannot write here: '{p}' is a file, not a folder", file=target)
+            if not os.access(p, os.W_OK | os.X_OK):
+                raise OutputPathError(f"cannot write here: '{p}' is not writable", file=target)
+            break
+    return target
+
+
 @contextlib.contextmanager
 def atomic_path(target: str | os.PathLike):
     """Yield a temporary path beside ``target``; rename it onto ``target`` on success.
