@@ -268,7 +268,7 @@ def synth(route, length, step, psd, seed, band, irr_file, ideal, output, as_json
         comments.append(f"irregularities: {psd or 'route/default'} seed {seed if seed is not None else 'route/default'} "
                         f"band {list(b) if b else 'route/default'} m")
     out = write_track(t, output, comments=comments)
-    from ridequal.track.core import file_sha256
+    from ridequal.runfile import file_sha256
 
     summary = {"output": str(out), "length": t.length, "step": t.step, "n": t.n, "sha256": file_sha256(out),
                "curves": len(t.curves())}
