@@ -114,3 +114,14 @@ def test_import_is_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**os.environ, "PYTHONPATH": ""})
     assert out.stdout.strip() == ""
+
+
+def test_atomic_file_gets_the_umask_mode_not_0600(tmp_path):
+    # mkstemp creates 0600; a published result must be readable like any file open() creates
+    old = os.umask(0o022)
+    try:
+        with atomic_open(tmp_path / "r.txt") as fh:
+            fh.write("x")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "r.txt").stat().st_mode & 0o777 == 0o644

@@ -25,6 +25,13 @@ class OutputPathError(InputError, OSError):
     """
 
 
+def _file_mode() -> int:
+    """The mode a new file gets from ``open()`` under the current umask (0666 & ~umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def _why(folder: Path, e: OSError) -> str:
     """Why ``folder`` cannot be created: a file in the way, or the system's reason."""
     for p in (folder, *folder.parents):
@@ -85,6 +92,8 @@ def atomic_path(target: str | os.PathLike):
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        if tmp_path.exists():
+            os.chmod(tmp_path, _file_mode())  # mkstemp makes 0600; give the file the mode open() would
         os.replace(tmp_path, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
