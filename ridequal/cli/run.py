@@ -1,0 +1,137 @@
+"""``ridequal run``: simulate, evaluate comfort and safety, write tables, figures and the report."""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+
+import click
+
+from ridequal.cli.common import (
+    EXIT_CRITERION_FAILED,
+    EXIT_OK,
+    Progress,
+    RidequalCommand,
+    emit_json,
+    info,
+    json_option,
+    quiet_option,
+)
+
+EXAMPLE = """\b
+Examples:
+  ridequal run                                 # the bundled coach over the bundled sample line, 85 km/h
+  ridequal run line.csv --speed 120 --out results/line-120
+  ridequal run --from 1000 --to 1600 --json    # a 600 m stretch, summary as JSON
+"""
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """Turn SIGTERM into KeyboardInterrupt while the job runs, so a kill cleans up like Ctrl-C."""
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not in the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def format_summary(summary: dict) -> list[str]:
+    """The short human summary printed by ``ridequal run`` (also used by ``ridequal report``)."""
+    lines = []
+    sp = summary.get("speed") or {}
+    tr = summary.get("track") or {}
+    lines.append(f"{summary.get('vehicle', {}).get('name', '?')} over {tr.get('name', '?')} "
+                 f"(s {tr.get('s_from', 0):.0f}–{tr.get('s_to', 0):.0f} m) at "
+                 f"{sp.get('km_h', float('nan')):.1f} km/h ({sp.get('m_s', float('nan')):.2f} m/s)")
+    c = summary.get("comfort") or {}
+    if c:
+        lines.append(f"comfort ({c.get('standard', 'EN 12299')}, scale {c.get('scale')}): N_MV "
+                     f"{c.get('n_mv_min', float('nan')):.2f} ({c.get('n_mv_min_point')}) to "
+                     f"{c.get('n_mv_max', float('nan')):.2f} ({c.get('n_mv_max_point')}); worst class "
+                     f"'{c.get('class_worst')}', best '{c.get('class_best')}'")
+    s = summary.get("safety") or {}
+    m = s.get("max_yq") or {}
+    if m:
+        lines.append(f"safety ({s.get('standard')}, {s.get('category')}): max (Y/Q)2m {m.get('value', float('nan')):.3f} "
+                     f"at wheel {m.get('wheel')}, s = {m.get('s', float('nan')):.1f} m (limit {m.get('limit')})")
+    for v in summary.get("verdicts", []):
+        mark = "pass" if v.get("passed") else ("FAIL" if v.get("passed") is False else "info")
+        val = v.get("value")
+        lim = v.get("limit")
+        val_s = f"{val:.4g}" if isinstance(val, (int, float)) else str(val)
+        lim_s = f"{lim:.4g}" if isinstance(lim, (int, float)) else str(lim)
+        item = f" [{v['item']}]" if v.get("item") else ""
+        lines.append(f"  {mark:4s}  {v.get('criterion')}{item}: {val_s} {v.get('unit', '')} (limit {lim_s})"
+                     + (f" at {v['where']}" if v.get("where") else ""))
+    lines.append("verdict: " + ("all criteria met" if summary.get("passed") else "at least one criterion FAILED"))
+    files = summary.get("files") or {}
+    if files.get("report"):
+        lines.append(f"report: {files['report']}")
+    return lines
+
+
+@click.command("run", cls=RidequalCommand, epilog=EXAMPLE)
+@click.argument("track", required=False, type=click.Path(dir_okay=False))
+@click.option("--vehicle", "vehicle", type=click.Path(dir_okay=False), default=None,
+              help="Vehicle definition (TOML); default: the bundled coach.")
+@click.option("--speed", type=float, default=85.0, show_default=True, help="Running speed [km/h].")
+@click.option("--points", "points", type=click.Path(dir_okay=False), default=None,
+              help="CSV of floor points (label,x,y,z [m], car-body frame) replacing the vehicle's.")
+@click.option("--standard", default="en14363-2016", show_default=True,
+              help="Running-safety standard and edition (e.g. en14363-2016, en14363-2005).")
+@click.option("--category", default="coach", show_default=True, help="Vehicle category for the limits.")
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None,
+              help="Output folder; default ./ridequal-out/<track>-<speed>kmh[-s<from>-<to>].")
+@click.option("--from", "s_from", type=float, default=None, help="Start of the simulated stretch [m].")
+@click.option("--to", "s_to", type=float, default=None, help="End of the simulated stretch [m].")
+@click.option("--weighting-set", "weighting_set", default="en12299", show_default=True,
+              help="Comfort weighting set (en12299 or iso8041).")
+@click.option("--scale", default=None, help="Comfort N scale (en12299 default, seed001: the seed paper's banding).")
+@click.option("--wheelset", type=int, default=1, show_default=True,
+              help="Wheelset whose wheel forces are drawn (1 = leading).")
+@click.option("--open", "open_report", is_flag=True, help="Open the report in the default browser when done.")
+@json_option
+@quiet_option
+def run(track, vehicle, speed, points, standard, category, out, s_from, s_to, weighting_set, scale, wheelset,
+        open_report, as_json, quiet):
+    """Simulate a vehicle over a track, evaluate comfort (EN 12299) at every floor point and running
+    safety (EN 14363 or another standard) for every wheel; write the run file, tables, figures and a
+    self-contained HTML report into one folder.
+
+    TRACK is a track CSV (docs/track.md); without it the bundled sample line is used (and stderr says so,
+    unless --quiet). Exit code 0 when
+    every criterion is met, 3 when one fails, 2 for bad input.
+    """
+    import math
+
+    from ridequal.pipeline import run_job
+
+    if not math.isfinite(speed) or speed <= 0:
+        raise click.BadParameter(f"{speed:g} km/h; expected a positive speed in km/h", param_hint="--speed")
+    progress = Progress("simulating", quiet=quiet)
+    try:
+        with _sigterm_as_interrupt():
+            result = run_job(track_path=track, vehicle_path=vehicle, speed=speed / 3.6, points_path=points,
+                             standard=standard, category=category, out_dir=out, progress=progress,
+                             s_from=s_from, s_to=s_to, wheelset=wheelset, weighting_set=weighting_set,
+                             scale=scale,
+                             log=None if quiet else (lambda m: info(m)))
+    finally:
+        progress.close()
+    if as_json:
+        emit_json(result.summary)
+    else:
+        for line in format_summary(result.summary):
+            click.echo(line)
+    if open_report and result.report is not None:
+        click.launch(str(result.report))
+    return EXIT_OK if result.passed else EXIT_CRITERION_FAILED

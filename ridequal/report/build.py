@@ -1,0 +1,275 @@
+"""Assemble the figures and the report document of one run from plain views of its results.
+
+Inputs are plain data, so the report can be built from a fresh evaluation or from a run file:
+
+- ``run``: :class:`ridequal.runfile.RunData`;
+- ``cview``: comfort view (see :func:`ridequal.pipeline.comfort_view`): ``standard``, ``weighting_set``,
+  ``weightings``, ``scale``, ``scale_source``, ``class_names``, ``thresholds``, ``points`` (list of dicts
+  ``label, x, y, z, n_mv, n_mv_x, n_mv_y, n_mv_z, class``), ``cc`` (``{"label", "time", "x", "y", "z"}``
+  or None), ``notes``;
+- ``sview``: safety view (see :func:`ridequal.pipeline.safety_view`): ``standard``, ``category``,
+  ``passed``, ``criteria`` (list of dicts ``criterion, item, value, limit, unit, passed, s, statistic``),
+  ``events`` (list of dicts), ``yq_limit`` [-], ``q_limit`` [N], ``sum_y_limits`` [N] per wheelset,
+  ``yq_2m`` ``{wheel: (s, values)}``, ``sum_y_2m`` ``{wheelset: (s, values)}``, ``notes``;
+- ``track``: dict of arrays ``s``, ``curvature`` [1/m], ``cant`` [m], optional ``vert_left`` …
+  ``lat_right`` [m], ``line_speed`` [m/s]; or None.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ridequal._version import __version__
+
+CAPTIONS = {
+    "track_overview": "Track overview: design curvature and cant, irregularities per rail and line speed "
+                      "against distance; the simulated stretch is shaded.",
+    "comfort_map": "Comfort map: car-body floor plan, each floor point coloured by its comfort class and "
+                   "labelled with its mean comfort index N_MV; bogie positions dashed.",
+    "comfort_partial": "Partial comfort indices N_MVx, N_MVy, N_MVz and N_MV per floor point.",
+    "comfort_cc": "Continuous comfort Cc_x, Cc_y, Cc_z (5 s r.m.s. updated every second) at the least "
+                  "comfortable floor point, against distance, with the Cc scale boundaries.",
+    "wheel_forces": "Vertical force Q, lateral force Y and derailment quotient Y/Q of both wheels of the chosen "
+                    "wheelset against distance, with curvature and cant below and the limits.",
+    "track_shifting": "Track-shifting force ΣY per wheelset against distance with ±(ΣY)lim.",
+    "wheelset_lateral": "Lateral displacement of every wheelset relative to the track centreline.",
+}
+
+
+def _s_of(run) -> np.ndarray:
+    if run.s is not None:
+        return run.s
+    return np.arange(run.n) / run.fs * float(run.speed or 0.0)
+
+
+def _bogie_positions(run) -> list[float]:
+    """Bogie centres from the wheel x offsets: mean of consecutive wheelset pairs (2-axle bogies)."""
+    if run.wheel_x_offset is None or run.wheel_labels is None:
+        return []
+    ws_x = []
+    seen = set()
+    for lab, x in zip(run.wheel_labels, run.wheel_x_offset, strict=False):
+        k = lab[:-1]
+        if k not in seen:
+            seen.add(k)
+            ws_x.append(float(x))
+    if len(ws_x) < 2 or len(ws_x) % 2:
+        return []
+    return [0.5 * (ws_x[i] + ws_x[i + 1]) for i in range(0, len(ws_x), 2)]
+
+
+def make_figures(run, cview: dict | None, sview: dict | None, track: dict | None, *, wheelset: int = 1,
+                 source: str = "", names: tuple[str, ...] | None = None) -> list[dict]:
+    """Build every figure of the report; returns a list of ``{"name", "caption", "png"}``.
+
+    Parameters
+    ----------
+    run : RunData
+        The run (time series).
+    cview, sview : dict or None
+        Comfort and safety views (module docstring).
+    track : dict or None
+        Track geometry arrays (module docstring).
+    wheelset : int
+        Wheelset whose wheel forces are drawn.
+    source : str
+        Footer text (file, version) appended to each figure's own source.
+    names : tuple of str, optional
+        Only these figures.
+    """
+    from ridequal.report import figures as F
+
+    s = _s_of(run)
+    def want(n):
+        return (names is None or n in names)
+    out: list[dict] = []
+
+    def add(name, fig):
+        out.append({"name": name, "caption": CAPTIONS[name], "png": F.figure_png(fig)})
+        fig.clear()
+
+    tr_s = tr_k = tr_c = None
+    if track is not None:
+        tr_s, tr_k, tr_c = track["s"], track["curvature"], track.get("cant")
+        # limit the track panels to the simulated stretch (plus the vehicle's length)
+        lo = float(s[0]) - 15.0
+        hi = float(s[-1]) + 15.0
+        m = (tr_s >= lo) & (tr_s <= hi)
+        if m.sum() >= 2:
+            tr_s, tr_k = tr_s[m], tr_k[m]
+            tr_c = None if tr_c is None else tr_c[m]
+    if track is not None and want("track_overview"):
+        irr = {k: track[k] for k in ("vert_left", "vert_right", "lat_left", "lat_right") if track.get(k) is not None}
+        add("track_overview", F.track_overview(track["s"], track["curvature"], track.get("cant"),
+                                               irregularities=irr or None, line_speed=track.get("line_speed"),
+                                               speed=run.speed, s_range=(float(s[0]), float(s[-1])),
+                                               source=f"track {track.get('name', '')}; {source}"))
+    if cview and cview.get("points"):
+        pts = cview["points"]
+        labels = [p["label"] for p in pts]
+        pos = np.array([[p.get("x", np.nan), p.get("y", np.nan), p.get("z", np.nan)] for p in pts], dtype=float)
+        csrc = (f"{cview.get('standard', 'EN 12299')} mean comfort standard method, weighting set "
+                f"{cview.get('weighting_set')}, scale {cview.get('scale')}; {source}")
+        if want("comfort_map") and np.all(np.isfinite(pos[:, :2])):
+            add("comfort_map", F.comfort_map(labels, pos, [p["n_mv"] for p in pts], [p["class"] for p in pts],
+                                             cview["class_names"], thresholds=cview.get("thresholds"),
+                                             bogie_x=_bogie_positions(run), scale_name=cview.get("scale_source")
+                                             or cview.get("scale", ""), source=csrc))
+        if want("comfort_partial"):
+            add("comfort_partial", F.partial_indices(labels, [p["n_mv_x"] for p in pts], [p["n_mv_y"] for p in pts],
+                                                     [p["n_mv_z"] for p in pts], [p["n_mv"] for p in pts],
+                                                     source=csrc))
+        cc = cview.get("cc")
+        if want("comfort_cc") and cc is not None and len(cc["time"]) > 0:
+            t = np.asarray(cc["time"], dtype=float)
+            s_cc = np.interp(t, run.time, s)
+            add("comfort_cc", F.continuous_comfort(s_cc, {a: cc[a] for a in ("x", "y", "z")}, label=cc["label"],
+                                                   thresholds=cview.get("cc_thresholds", (0.2, 0.3, 0.4)),
+                                                   curvature_s=tr_s, curvature=tr_k,
+                                                   source=f"{cview.get('standard', 'EN 12299')} continuous comfort "
+                                                          f"Cc; {source}"))
+    ssrc = f"{(sview or {}).get('standard', '')} ({(sview or {}).get('category', '')}); {source}"
+    labels_w = list(run.wheel_labels or [])
+    xo = (np.asarray(run.wheel_x_offset, dtype=float) if run.wheel_x_offset is not None
+          else np.zeros(len(labels_w)))
+    if run.Q is not None and run.Y is not None and want("wheel_forces"):
+        sv = sview or {}
+        if f"{wheelset}L" not in labels_w:
+            raise ValueError(f"wheelset {wheelset} not in the run's wheels {labels_w}")
+        s_w = s + xo[labels_w.index(f"{wheelset}L")]
+        add("wheel_forces", F.wheel_forces(s_w, run.Q, run.Y, run.wheel_labels, wheelset=wheelset, track_s=tr_s,
+                                           curvature=tr_k, cant=tr_c, yq_limit=sv.get("yq_limit"),
+                                           q_limit=sv.get("q_limit"), yq_2m=sv.get("yq_2m"), source=ssrc))
+    if run.Y is not None and want("track_shifting"):
+        labels = list(run.wheel_labels)
+        ws = sorted({lab[:-1] for lab in labels}, key=lambda k: int(k) if k.isdigit() else k)
+        sum_y = np.vstack([run.Y[labels.index(f"{k}L")] + run.Y[labels.index(f"{k}R")] for k in ws])
+        s_ws = np.vstack([s + xo[labels.index(f"{k}L")] for k in ws])
+        sv = sview or {}
+        add("track_shifting", F.track_shifting(s_ws, sum_y, limits=sv.get("sum_y_limits"), sum_y_2m=sv.get("sum_y_2m"),
+                                               source=ssrc))
+    if run.wheelset_y is not None and want("wheelset_lateral"):
+        ws_x = []
+        for lab, x in zip(labels_w, xo, strict=False):
+            if lab.endswith("L"):
+                ws_x.append(x)
+        s_ly = (np.vstack([s + x for x in ws_x]) if len(ws_x) == run.wheelset_y.shape[0] else s)
+        add("wheelset_lateral", F.wheelset_lateral(s_ly, run.wheelset_y, source=f"ridequal simulation; {source}"))
+    return out
+
+
+def _fmt(v: Any, nd: int = 4) -> Any:
+    if isinstance(v, float):
+        return float(f"{v:.{nd}g}") if math.isfinite(v) else float("nan")
+    return v
+
+
+def identity_rows(run, summary: dict) -> list[tuple[str, Any]]:
+    """The run identity table: version, vehicle, track and hashes, speed, settings, standards, weightings."""
+    a = run.attrs
+    tr = summary.get("track", {})
+    sp = summary.get("speed", {})
+    c = summary.get("comfort", {})
+    s = summary.get("safety", {})
+    settings = a.get("settings")
+    if not isinstance(settings, str):
+        from ridequal.io.jsonout import dumps
+
+        settings = dumps(settings or {}, sort_keys=True, indent=1)
+    rows = [
+        ("ridequal version (run file / report)", f"{a.get('ridequal_version', '?')} / {__version__}"),
+        ("run file created", a.get("created", "")),
+        ("vehicle", a.get("vehicle_name", "")),
+        ("vehicle definition sha256", a.get("vehicle_sha256", "")),
+        ("track file", a.get("track_file", "")),
+        ("track file sha256", a.get("track_sha256", "")),
+        ("simulated stretch s [m]", f"{tr.get('s_from', float('nan')):.1f} – {tr.get('s_to', float('nan')):.1f}"),
+        ("speed", f"{sp.get('m_s', float('nan')):.3f} m/s = {sp.get('km_h', float('nan')):.2f} km/h"),
+        ("sampling rate of the run [Hz]", f"{run.fs:g}"),
+        ("comfort standard", c.get("standard", "")),
+        ("weighting set and weightings", f"{c.get('weighting_set', '')}: {c.get('weightings', '')}"),
+        ("comfort scale", f"{c.get('scale', '')} — {c.get('scale_source', '')}"),
+        ("running-safety standard (edition), category",
+         f"{s.get('standard', '')} ({s.get('edition', '')}), {s.get('category', '')}"),
+        ("settings (JSON)", settings),
+    ]
+    return rows
+
+
+def _events_table(events: list[dict]) -> tuple[list[str], list[list[Any]]]:
+    cols: list[str] = []
+    for e in events:
+        for k in e:
+            if k not in cols:
+                cols.append(k)
+    return cols, [[_fmt(e.get(k)) if not isinstance(e.get(k), (list, dict)) else str(e.get(k)) for k in cols]
+                  for e in events]
+
+
+def report_document(run, cview: dict | None, sview: dict | None, summary: dict, figures: list[dict],
+                    wheel_max: list[dict] | None = None) -> dict:
+    """The report document (see :func:`ridequal.report.html.render_html`) of one run."""
+    tr = summary.get("track", {})
+    sp = summary.get("speed", {})
+    title = (f"ridequal report — {run.attrs.get('vehicle_name', 'vehicle')} on {tr.get('name', 'track')} "
+             f"at {sp.get('km_h', float('nan')):.0f} km/h")
+    lines = []
+    c = summary.get("comfort") or {}
+    if c:
+        lines.append(f"Comfort: N_MV from {c['n_mv_min']:.2f} at {c['n_mv_min_point']} ({c['class_best']}) "
+                     f"to {c['n_mv_max']:.2f} at {c['n_mv_max_point']} ({c['class_worst']}).")
+    s = summary.get("safety") or {}
+    if s.get("max_yq"):
+        m = s["max_yq"]
+        lines.append(f"Running safety: maximum (Y/Q) {m['value']:.3f} at wheel {m['wheel']}, s = {m['s']:.1f} m "
+                     f"(limit {m.get('limit')}).")
+    verd_rows = [[v["criterion"], v.get("item", ""), _fmt(v.get("value")), _fmt(v.get("limit")), v.get("unit", ""),
+                  v.get("where", ""), v.get("passed")] for v in summary.get("verdicts", [])]
+    doc: dict = {"title": title, "passed": summary.get("passed"), "summary": lines,
+                 "identity": identity_rows(run, summary),
+                 "verdicts": {"columns": ["criterion", "governing item", "value", "limit", "unit", "where", "verdict"],
+                              "rows": verd_rows,
+                              "note": "Each criterion's governing (worst) wheel, wheelset or point; all rows are in "
+                                      "the tables below and in safety.json / comfort.json."},
+                 "sections": [], "notes": []}
+    figs = {f["name"]: f for f in figures}
+    if "track_overview" in figs:
+        doc["sections"].append({"id": "track", "title": "Track", "figures": [figs["track_overview"]]})
+    if cview:
+        rows = [[p["label"], _fmt(p.get("x")), _fmt(p.get("y")), _fmt(p.get("z")), _fmt(p["n_mv"]), _fmt(p["n_mv_x"]),
+                 _fmt(p["n_mv_y"]), _fmt(p["n_mv_z"]), p["class"]] for p in cview["points"]]
+        doc["sections"].append({
+            "id": "comfort", "title": f"Ride comfort ({cview.get('standard', 'EN 12299')})",
+            "text": f"Weighting set {cview.get('weighting_set')} ({cview.get('weightings', '')}); scale "
+                    f"{cview.get('scale')}: {cview.get('scale_source', '')}.",
+            "tables": [{"title": "Mean comfort per floor point",
+                        "columns": ["point", "x [m]", "y [m]", "z [m]", "N_MV", "N_MVx", "N_MVy", "N_MVz", "class"],
+                        "rows": rows}],
+            "figures": [figs[n] for n in ("comfort_map", "comfort_partial", "comfort_cc") if n in figs]})
+        doc["notes"].extend(cview.get("notes", []))
+    if sview:
+        crit_rows = [[r["criterion"], r.get("item", ""), r.get("statistic", ""), _fmt(r.get("value")),
+                      _fmt(r.get("limit")), r.get("unit", ""), _fmt(r.get("s")), r.get("passed")]
+                     for r in sview["criteria"]]
+        tables = [{"title": "Criteria per wheel and wheelset",
+                   "columns": ["criterion", "item", "statistic", "value", "limit", "unit", "s [m]", "verdict"],
+                   "rows": crit_rows}]
+        if wheel_max:
+            tables.append({"title": "Maxima of the raw wheel forces (before filtering and 2 m averaging)",
+                           "columns": ["wheel", "Q max [kN]", "at s [m]", "|Y| max [kN]", "at s [m]", "Y/Q max [-]",
+                                       "at s [m]"],
+                           "rows": [[w["wheel"], _fmt(w["q_max"] / 1000), _fmt(w["s_q_max"], 6),
+                                     _fmt(w["y_abs_max"] / 1000), _fmt(w["s_y_abs_max"], 6), _fmt(w["yq_max"]),
+                                     _fmt(w["s_yq_max"], 6)] for w in wheel_max]})
+        ev_cols, ev_rows = _events_table(sview.get("events", []))
+        tables.append({"title": f"Event list ({len(ev_rows)} exceedances)", "columns": ev_cols, "rows": ev_rows,
+                       "empty": "No exceedance of any limit."})
+        doc["sections"].append({
+            "id": "safety", "title": f"Running safety ({sview.get('standard')}, {sview.get('category')})",
+            "tables": tables,
+            "figures": [figs[n] for n in ("wheel_forces", "track_shifting", "wheelset_lateral") if n in figs]})
+        doc["notes"].extend(sview.get("notes", []))
+    return doc

@@ -1,0 +1,154 @@
+"""Compare the key figures of several run files: a table, overlay figures and an HTML page.
+
+Key figures per run (from the stored ``/comfort`` and ``/safety`` results, or evaluated when absent):
+speed; N_MV per floor point, its range and worst class; maximum (Y/Q)2m per wheel; maximum |(ΣY)2m| per
+wheelset; the Qmax criterion value per wheel; the overall verdict.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def _max_abs(v) -> float:
+    v = np.asarray(v, dtype=float)
+    return float(np.nanmax(np.abs(v))) if v.size and np.any(np.isfinite(v)) else math.nan
+
+
+def key_figures(lr, name: str) -> dict:
+    """Key figures of one loaded run (:class:`ridequal.pipeline.LoadedRun`) as a plain dict."""
+    from ridequal.pipeline import summarise
+
+    run = lr.run
+    s = summarise(run, lr.cview, lr.sview)
+    out = {"name": name, "file": str(lr.path), "vehicle": run.attrs.get("vehicle_name"),
+           "track": s["track"]["name"], "speed_kmh": s["speed"]["km_h"], "passed": s["passed"],
+           "n_mv": {}, "yq_2m_max": {}, "sum_y_2m_max": {}, "q_max": {}}
+    c = s.get("comfort") or {}
+    out.update(n_mv_min=c.get("n_mv_min"), n_mv_max=c.get("n_mv_max"), class_worst=c.get("class_worst"))
+    if lr.cview:
+        out["n_mv"] = {p["label"]: p["n_mv"] for p in lr.cview["points"]}
+    sv = lr.sview or {}
+    if sv.get("yq_2m"):
+        out["yq_2m_max"] = {lab: float(np.nanmax(v)) for lab, (_, v) in sv["yq_2m"].items()}
+    if sv.get("sum_y_2m"):
+        out["sum_y_2m_max"] = {str(k): _max_abs(v) for k, (_, v) in sv["sum_y_2m"].items()}
+    for r in sv.get("criteria", []):
+        if r["criterion"].lower() == "qmax" and r["value"] is not None:
+            w = str(r.get("where"))
+            out["q_max"][w] = max(out["q_max"].get(w, -math.inf), float(r["value"]))
+    m = (s.get("safety") or {}).get("max_yq") or {}
+    out["max_yq"] = m.get("value")
+    out["max_yq_wheel"] = m.get("wheel")
+    out["max_yq_s"] = m.get("s")
+    ms = (s.get("safety") or {}).get("max_sum_y") or {}
+    out["max_sum_y"] = None if ms.get("value") is None else abs(ms["value"])
+    out["max_q"] = max(out["q_max"].values()) if out["q_max"] else None
+    out["yq_limit"] = sv.get("yq_limit")
+    out["q_limit"] = sv.get("q_limit")
+    out["sum_y_limit"] = min(sv["sum_y_limits"]) if sv.get("sum_y_limits") else None
+    return out
+
+
+def _default_names(paths: list[Path]) -> list[str]:
+    names = [p.parent.name if p.name == "run.h5" else p.stem for p in paths]
+    if len(set(names)) < len(names):
+        names = [f"{i + 1}: {n}" for i, n in enumerate(names)]
+    return names
+
+
+def compare_runs(paths: list, out_dir, *, names: list[str] | None = None, standard: str | None = None,
+                 category: str | None = None) -> dict:
+    """Compare run files; write ``compare.csv`` (+ .parquet), ``compare.json``, figures and ``compare.html``.
+
+    Returns the comparison (JSON-able): ``runs`` (key figures per run), ``files``, ``text`` (lines of
+    the plain table). Written atomically (staged folder).
+    """
+    from ridequal.io.atomic import StagedDir
+    from ridequal.io.jsonout import dumps
+    from ridequal.pipeline import load_run_results, write_table
+    from ridequal.report import figures as F
+    from ridequal.report.html import write_report
+
+    paths = [Path(p) for p in paths]
+    names = names or _default_names(paths)
+    loaded = [load_run_results(p, standard=standard, category=category) for p in paths]
+    runs = [key_figures(lr, n) for lr, n in zip(loaded, names, strict=True)]
+    cols = ["name", "vehicle", "track", "speed_kmh", "n_mv_min", "n_mv_max", "class_worst", "max_yq",
+            "max_yq_wheel", "max_yq_s", "max_sum_y", "max_q", "passed"]
+    rows = [[r.get(c) for c in cols] for r in runs]
+    out = Path(out_dir)
+    figs = []
+
+    def union(key):
+        keys: list[str] = []
+        for r in runs:
+            keys += [k for k in r[key] if k not in keys]
+        return keys
+
+    def series(key, keys, scale=1.0):
+        return {r["name"]: np.array([r[key].get(k, np.nan) * scale for k in keys]) for r in runs}
+
+    src = "ridequal compare of " + ", ".join(f"{r['name']} ({Path(r['file']).name})" for r in runs)
+    pts = union("n_mv")
+    if pts:
+        figs.append(("n_mv", "N_MV per floor point", F.overlay_bars(
+            pts, series("n_mv", pts), ylabel="N_MV [-]", title="Mean comfort N_MV per floor point (EN 12299)",
+            source=src)))
+    wheels = union("yq_2m_max")
+    if wheels:
+        lim = next((r["yq_limit"] for r in runs if r["yq_limit"] is not None), None)
+        figs.append(("yq_max", "maximum (Y/Q)2m per wheel", F.overlay_bars(
+            wheels, series("yq_2m_max", wheels), ylabel="max (Y/Q)2m [-]", limit=lim,
+            title="Maximum derailment quotient (Y/Q)2m per wheel", source=src)))
+    wss = union("sum_y_2m_max")
+    if wss:
+        lim = next((r["sum_y_limit"] for r in runs if r["sum_y_limit"] is not None), None)
+        figs.append(("sum_y_max", "maximum |(ΣY)2m| per wheelset", F.overlay_bars(
+            [f"wheelset {k}" for k in wss], series("sum_y_2m_max", wss, 1e-3), ylabel="max |(ΣY)2m| [kN]",
+            limit=None if lim is None else lim / 1000, title="Maximum track-shifting force |(ΣY)2m| per wheelset",
+            source=src)))
+    qw = union("q_max")
+    if qw:
+        lim = next((r["q_limit"] for r in runs if r["q_limit"] is not None), None)
+        figs.append(("q_max", "Qmax criterion per wheel", F.overlay_bars(
+            qw, series("q_max", qw, 1e-3), ylabel="Qmax [kN]", limit=None if lim is None else lim / 1000,
+            title="Vertical wheel force Qmax (criterion value) per wheel", source=src)))
+    text = ["  ".join(f"{c}" for c in cols)]
+    for r in rows:
+        text.append("  ".join(_fmt(v) for v in r))
+    with StagedDir(out) as stage:
+        write_table(stage.path / "compare.csv", cols, rows)
+        fdir = stage.path / "figures"
+        fdir.mkdir()
+        doc_figs = []
+        for name, caption, fig in figs:
+            png = F.figure_png(fig)
+            (fdir / f"{name}.png").write_bytes(png)
+            doc_figs.append({"name": name, "caption": caption, "png": png})
+        doc = {"title": f"ridequal comparison of {len(runs)} runs", "passed": all(r["passed"] for r in runs),
+               "sections": [{"title": "Key figures", "tables": [{"columns": cols, "rows": rows}],
+                             "figures": doc_figs},
+                            {"title": "Runs", "tables": [{"columns": ["name", "run file"],
+                                                          "rows": [[r["name"], r["file"]] for r in runs]}]}]}
+        write_report(stage.path / "compare.html", doc)
+        result = {"runs": runs, "columns": cols,
+                  "files": {"out_dir": str(out), "csv": str(out / "compare.csv"), "html": str(out / "compare.html"),
+                            "figures": [str(out / "figures" / f"{n}.png") for n, _, _ in figs]}}
+        (stage.path / "compare.json").write_text(dumps(result, indent=1), encoding="utf-8")
+    result["text"] = text
+    return result
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "pass" if v else "FAIL"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "-" if v is None else str(v)
+
+
+__all__ = ["compare_runs", "key_figures"]

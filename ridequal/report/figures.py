@@ -1,0 +1,600 @@
+"""Figures of a run: comfort map, partial indices, Cc(t), wheel forces, ΣY, wheelset displacement, track.
+
+Every function takes plain numpy arrays and dicts (no result objects), builds a
+:class:`matplotlib.figure.Figure` without pyplot (no global state, Agg canvas) and returns it; use
+:func:`figure_png` to render it to PNG bytes or :func:`save_figure` to write it atomically.
+Matplotlib is imported inside the functions only.
+
+Style choices (readable on screen and in print, also in grey scale): the two wheels of a wheelset are
+drawn in two colours *and* two line styles (left solid, right dashed); class colours follow a
+sequential palette whose lightness falls monotonically with discomfort; every axis names its quantity
+and unit; a footer names the source (standard, edition, file) of what is drawn. Long time histories are
+reduced to a min/max envelope per pixel column before drawing, which keeps every peak visible.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+# Colours: Okabe–Ito (colour-blind safe) for lines.
+LEFT_COLOUR = "#0072B2"  # blue
+RIGHT_COLOUR = "#D55E00"  # vermillion
+AXIS_COLOURS = {"x": "#009E73", "y": "#0072B2", "z": "#D55E00"}
+LIMIT_COLOUR = "#CC0000"
+SERIES_COLOURS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"]
+SERIES_STYLES = ["-", "--", "-.", ":"]
+# Sequential class palette (YlOrRd-like), light = comfortable, dark = uncomfortable.
+CLASS_COLOURS = ["#ffffb2", "#fecc5c", "#fd8d3c", "#f03b20", "#bd0026", "#7a0019"]
+
+FIG_WIDTH = 10.0  # [in] at 100 dpi: 1000 px, fits a report column and an A4 page
+DEFAULT_DPI = 100
+
+
+def _new_figure(width: float = FIG_WIDTH, height: float = 4.0):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=DEFAULT_DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _footer(fig, source: str | None) -> None:
+    if source:
+        # keep a strip at the bottom free of axes and legends for the source line
+        h = fig.get_figheight()
+        fig.get_layout_engine().set(rect=(0.0, 0.22 / h, 1.0, 1.0 - 0.22 / h))
+        fig.text(0.005, 0.004, f"Source: {source}", fontsize=7, color="#444444", ha="left", va="bottom")
+
+
+def envelope(x: np.ndarray, y: np.ndarray, bins: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """Reduce a long series to its min/max envelope per bin (peaks preserved) for drawing.
+
+    Parameters
+    ----------
+    x : ndarray (n,)
+        Abscissa, monotonic.
+    y : ndarray (n,)
+        Ordinate.
+    bins : int
+        Number of bins; the result has at most ``2*bins`` points. Series shorter than that are returned
+        unchanged.
+
+    Returns
+    -------
+    x_env, y_env : ndarray
+        For each bin, the (x, y) of its minimum and of its maximum, in the order they occur.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n <= 2 * bins:
+        return x, y
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    starts = edges[:-1]
+    # argmin/argmax per bin via reduceat on a masked-safe copy
+    yy = np.where(np.isfinite(y), y, np.nan)
+    lens = np.diff(edges)
+    idx_min = np.empty(bins, dtype=int)
+    idx_max = np.empty(bins, dtype=int)
+    m = int(lens.max())
+    pad = np.full((bins, m), np.nan)
+    cols = np.arange(m)
+    valid = cols[None, :] < lens[:, None]
+    flat = starts[:, None] + np.where(valid, cols[None, :], 0)
+    pad[valid] = yy[flat[valid]]
+    allnan = np.all(np.isnan(pad), axis=1)
+    pad_min = np.where(np.isnan(pad), np.inf, pad)
+    pad_max = np.where(np.isnan(pad), -np.inf, pad)
+    idx_min = starts + np.argmin(pad_min, axis=1)
+    idx_max = starts + np.argmax(pad_max, axis=1)
+    first = np.minimum(idx_min, idx_max)
+    second = np.maximum(idx_min, idx_max)
+    order = np.stack([first, second], axis=1).ravel()
+    xe = x[order]
+    ye = y[order].copy()
+    ye[np.repeat(allnan, 2)] = np.nan
+    return xe, ye
+
+
+def _plot(ax, x, y, **kw):
+    xe, ye = envelope(x, y)
+    return ax.plot(xe, ye, **kw)
+
+
+# --------------------------------------------------------------------------------------------- comfort
+
+
+def comfort_map(labels: Sequence[str], positions: np.ndarray, n_mv: np.ndarray, classes: Sequence[str],
+                class_names: Sequence[str], *, thresholds: Sequence[float] | None = None,
+                bogie_x: Sequence[float] = (), car_length: float | None = None,
+                car_width: float | None = None, scale_name: str = "", source: str | None = None):
+    """Floor plan of the car body with every measuring point coloured and labelled by N_MV and its class.
+
+    Parameters
+    ----------
+    labels : sequence of str (n_p,)
+        Point labels (``P1``…).
+    positions : ndarray (n_p, 3)
+        Point coordinates in the car-body frame (x forward, y left) [m].
+    n_mv : ndarray (n_p,)
+        Mean comfort index N_MV per point [-].
+    classes : sequence of str (n_p,)
+        Comfort class of each point on the scale used.
+    class_names : sequence of str
+        All classes of the scale, from most to least comfortable (sets the colours).
+    thresholds : sequence of float, optional
+        The scale's class boundaries [-] (len(class_names) - 1), shown in the legend.
+    bogie_x : sequence of float
+        Longitudinal positions of the bogie centres relative to the car-body centre [m].
+    car_length, car_width : float, optional
+        Car-body outline [m]; by default the points' extent plus a margin.
+    scale_name : str
+        Name of the scale (e.g. ``"EN 12299:2009 Table …"``), printed in the title.
+    source : str, optional
+        Footer text naming the data source.
+
+    References
+    ----------
+    EN 12299:2009, mean comfort standard method (N_MV) and its comfort scale.
+    """
+    positions = np.asarray(positions, dtype=float)
+    n_mv = np.asarray(n_mv, dtype=float)
+    xs, ys = positions[:, 0], positions[:, 1]
+    span_x = max(float(np.ptp(xs)) if xs.size else 0.0, 1.0)
+    length = car_length if car_length else span_x + 3.0
+    if bogie_x:
+        length = max(length, 2 * max(abs(b) for b in bogie_x) + 4.0)
+    width = car_width if car_width else max(float(np.ptp(ys)) + 1.0, 2.8)
+    fig = _new_figure(FIG_WIDTH, 5.4)
+    ax = fig.add_subplot(1, 1, 1)
+    from matplotlib.patches import Patch, Rectangle
+
+    abbrev = {c: "".join(w[0] for w in c.replace("-", " ").split()).upper() for c in class_names}
+
+    ax.add_patch(Rectangle((-length / 2, -width / 2), length, width, fill=False, lw=1.5, ec="#333333"))
+    ax.annotate("", xy=(length / 2 + 0.9, 0), xytext=(length / 2 + 0.1, 0),
+                arrowprops={"arrowstyle": "-|>", "color": "#333333"})
+    ax.text(length / 2 + 0.5, 0.18, "running\ndirection", ha="center", va="bottom", fontsize=7)
+    for i, bx in enumerate(bogie_x):
+        ax.add_patch(Rectangle((bx - 1.6, -width / 2 + 0.15), 3.2, width - 0.3, fill=False, ls="--",
+                               lw=1.0, ec="#777777"))
+        ax.text(bx, -width / 2 - 0.12, f"bogie {i + 1}  (x = {bx:+.2f} m)", ha="center", va="top",
+                fontsize=8, color="#555555")
+    order = {c: i for i, c in enumerate(class_names)}
+    for lab, x, y, n, c in zip(labels, xs, ys, n_mv, classes, strict=False):
+        k = order.get(c, len(class_names) - 1)
+        col = CLASS_COLOURS[min(k, len(CLASS_COLOURS) - 1)]
+        ax.scatter([x], [y], s=420, c=[col], edgecolors="#222222", linewidths=1.0, zorder=3)
+        txt_col = "white" if k >= 3 else "black"
+        ax.text(x, y, f"{n:.2f}" if np.isfinite(n) else "n/a", ha="center", va="center", fontsize=7.5,
+                color=txt_col, zorder=4, fontweight="bold")
+        ax.text(x, y + 0.2, lab, ha="center", va="bottom", fontsize=7.5, zorder=4)
+        ax.text(x, y - 0.2, abbrev.get(c, c), ha="center", va="top", fontsize=7, zorder=4, color="#333333")
+    handles = []
+    for i, name in enumerate(class_names):
+        rng = ""
+        if thresholds is not None and len(thresholds) == len(class_names) - 1:
+            lo = None if i == 0 else thresholds[i - 1]
+            hi = None if i == len(class_names) - 1 else thresholds[i]
+            rng = f" (< {hi:g})" if lo is None else (f" (≥ {lo:g})" if hi is None else f" ({lo:g}–{hi:g})")
+        handles.append(Patch(facecolor=CLASS_COLOURS[min(i, len(CLASS_COLOURS) - 1)], edgecolor="#222222",
+                             label=f"{abbrev[name]} {name}{rng}"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=min(len(handles), 5),
+              fontsize=8, frameon=False, title="comfort class", title_fontsize=8)
+    ax.set_xlim(-length / 2 - 1.0, length / 2 + 1.4)
+    ax.set_ylim(-width / 2 - 0.7, width / 2 + 0.7)
+    ax.set_aspect(2.5)  # lateral scale stretched 2.5× so that the points across the car stay apart
+    ax.set_xlabel("x, longitudinal position from the car-body centre [m] (forward →)")
+    ax.set_ylabel("y, lateral [m] (left +; scale ×2.5)")
+    finite = n_mv[np.isfinite(n_mv)]
+    rng = f"N_MV {finite.min():.2f}–{finite.max():.2f}" if finite.size else "N_MV n/a"
+    ax.set_title(f"Comfort map: mean comfort N_MV per floor point ({rng})"
+                 + (f"\nscale: {scale_name}" if scale_name else ""), fontsize=10)
+    _footer(fig, source)
+    return fig
+
+
+def partial_indices(labels: Sequence[str], n_mv_x: np.ndarray, n_mv_y: np.ndarray, n_mv_z: np.ndarray,
+                    n_mv: np.ndarray | None = None, *, source: str | None = None):
+    """Grouped bars of the partial comfort indices N_MVx, N_MVy, N_MVz per point (and N_MV as a marker).
+
+    Parameters
+    ----------
+    labels : sequence of str (n_p,)
+        Point labels.
+    n_mv_x, n_mv_y, n_mv_z : ndarray (n_p,)
+        Partial indices 6·a_XP95^Wd, 6·a_YP95^Wd, 6·a_ZP95^Wb [-].
+    n_mv : ndarray (n_p,), optional
+        N_MV per point [-], drawn as a marker.
+    source : str, optional
+        Footer text.
+
+    References
+    ----------
+    EN 12299:2009, mean comfort standard method: partial indices per axis.
+    """
+    n = len(labels)
+    idx = np.arange(n)
+    fig = _new_figure(FIG_WIDTH, 3.8)
+    ax = fig.add_subplot(1, 1, 1)
+    w = 0.26
+    hatches = {"x": "//", "y": "", "z": ".."}
+    for j, (axis, vals) in enumerate((("x", n_mv_x), ("y", n_mv_y), ("z", n_mv_z))):
+        ax.bar(idx + (j - 1) * w, np.asarray(vals, dtype=float), w, label=f"N_MV{axis}",
+               color=AXIS_COLOURS[axis], edgecolor="#222222", hatch=hatches[axis], linewidth=0.5)
+    if n_mv is not None:
+        ax.plot(idx, np.asarray(n_mv, dtype=float), "kD", ms=5, label="N_MV")
+    ax.set_xticks(idx, list(labels))
+    ax.set_xlabel("floor measuring point")
+    ax.set_ylabel("comfort index [-]")
+    ax.set_title("Partial comfort indices per floor point (x, y: Wd; z: Wb; 95th percentile of 5 s r.m.s.)",
+                 fontsize=10)
+    ax.grid(axis="y", alpha=0.4)
+    ax.legend(fontsize=8, ncol=4, loc="upper right")
+    _footer(fig, source)
+    return fig
+
+
+def continuous_comfort(s: np.ndarray, cc: dict[str, np.ndarray], *, label: str = "",
+                       thresholds: Sequence[float] = (0.20, 0.30, 0.40), curvature_s: np.ndarray | None = None,
+                       curvature: np.ndarray | None = None, source: str | None = None):
+    """Continuous comfort Cc_x, Cc_y, Cc_z along the line, with the Cc scale boundaries.
+
+    Parameters
+    ----------
+    s : ndarray (m,)
+        Distance along the line of each Cc value [m].
+    cc : dict
+        ``{"x": (m,), "y": (m,), "z": (m,)}`` Cc values [m/s²].
+    label : str
+        The floor point shown.
+    thresholds : sequence of float
+        Cc scale boundaries [m/s²] (EN 12299 continuous comfort scale).
+    curvature_s, curvature : ndarray, optional
+        Track curvature [1/m] against distance [m], drawn in a lower panel.
+    source : str, optional
+        Footer text.
+
+    References
+    ----------
+    EN 12299:2009, continuous comfort Cc (5 s r.m.s. of Wd/Wb weighted floor acceleration).
+    """
+    with_track = curvature is not None and curvature_s is not None
+    fig = _new_figure(FIG_WIDTH, 4.6 if with_track else 3.6)
+    if with_track:
+        gs = fig.add_gridspec(2, 1, height_ratios=[3, 1])
+        ax = fig.add_subplot(gs[0])
+        axt = fig.add_subplot(gs[1], sharex=ax)
+    else:
+        ax = fig.add_subplot(1, 1, 1)
+        axt = None
+    styles = {"x": ":", "y": "-", "z": "--"}
+    for axis in ("x", "y", "z"):
+        if axis in cc and cc[axis] is not None:
+            ax.plot(s, np.asarray(cc[axis], dtype=float), styles[axis], color=AXIS_COLOURS[axis],
+                    lw=1.3, label=f"Cc_{axis}")
+    for th in thresholds:
+        ax.axhline(th, color="#777777", lw=0.8, ls="-.")
+        ax.text(s[0] if len(s) else 0, th, f" {th:g} m/s²", fontsize=7, va="bottom", color="#555555")
+    ax.set_ylabel("Cc [m/s²]")
+    ax.set_title(f"Continuous comfort Cc(t) along the line{(' at ' + label) if label else ''}", fontsize=10)
+    ax.grid(alpha=0.4)
+    ax.legend(fontsize=8, ncol=3, loc="upper right")
+    if axt is not None:
+        axt.plot(curvature_s, 1000.0 * np.asarray(curvature), color="#333333", lw=1.0)
+        axt.set_ylabel("κ [1/km]")
+        axt.grid(alpha=0.4)
+        axt.set_xlabel("distance s [m]")
+    else:
+        ax.set_xlabel("distance s [m]")
+    _footer(fig, source)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------- safety
+
+
+def _track_panel(ax, track_s, curvature, cant):
+    ax.plot(track_s, 1000.0 * np.asarray(curvature), color="#333333", lw=1.1, label="curvature κ [1/km]")
+    ax.set_ylabel("κ [1/km]")
+    ax.grid(alpha=0.4)
+    if cant is not None:
+        ax2 = ax.twinx()
+        ax2.plot(track_s, 1000.0 * np.asarray(cant), color="#777777", lw=1.0, ls="--", label="cant [mm]")
+        ax2.set_ylabel("cant [mm]", color="#555555")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+
+
+def wheel_forces(s: np.ndarray, Q: np.ndarray, Y: np.ndarray, labels: Sequence[str], *, wheelset: int = 1,
+                 track_s: np.ndarray | None = None, curvature: np.ndarray | None = None,
+                 cant: np.ndarray | None = None, yq_limit: float | None = None,
+                 q_limit: float | None = None, yq_2m: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+                 source: str | None = None):
+    """Q, Y and Y/Q of both wheels of one wheelset against distance, with curvature and cant below.
+
+    Parameters
+    ----------
+    s : ndarray (n,)
+        Position of the drawn wheelset along the track [m] (car-body centre distance + its x offset), so
+        that the forces line up with the track geometry below them.
+    Q, Y : ndarray (n_wheels, n)
+        Wheel–rail forces [N] (Q down +, Y toward the left +).
+    labels : sequence of str (n_wheels,)
+        Wheel labels ``1L``, ``1R``, …
+    wheelset : int
+        Which wheelset to draw (1 = leading).
+    track_s, curvature, cant : ndarray, optional
+        Track geometry: distance [m], curvature [1/m], cant [m], drawn in the lowest panel.
+    yq_limit : float, optional
+        Limit of the derailment quotient (Y/Q)2m [-] (drawn as a line).
+    q_limit : float, optional
+        Limit of Qmax [N].
+    yq_2m : dict, optional
+        ``{label: (s_2m, yq_2m)}`` the 2 m sliding means from the safety evaluation, drawn over the raw
+        quotient.
+    source : str, optional
+        Footer text.
+
+    Notes
+    -----
+    The quotient drawn is the conventions' (Y/Q) = sgn·Y/Q with sgn = +1 for left wheels and −1 for
+    right ones, so flange contact of either wheel is positive.
+
+    References
+    ----------
+    EN 14363:2016, running safety quantities Q, Y, (Y/Q)2m.
+    """
+    labels = list(labels)
+    wl, wr = f"{wheelset}L", f"{wheelset}R"
+    if wl not in labels or wr not in labels:
+        raise ValueError(f"wheelset {wheelset} not in the wheel labels {labels}")
+    il, ir = labels.index(wl), labels.index(wr)
+    with_track = track_s is not None and curvature is not None
+    nrows = 4 if with_track else 3
+    fig = _new_figure(FIG_WIDTH, 8.0 if with_track else 6.5)
+    gs = fig.add_gridspec(nrows, 1, height_ratios=[1, 1, 1, 0.7][:nrows])
+    axq = fig.add_subplot(gs[0])
+    axy = fig.add_subplot(gs[1], sharex=axq)
+    axr = fig.add_subplot(gs[2], sharex=axq)
+    for i, lab, col, ls in ((il, wl, LEFT_COLOUR, "-"), (ir, wr, RIGHT_COLOUR, "--")):
+        sgn = 1.0 if lab.endswith("L") else -1.0
+        q = np.asarray(Q[i], dtype=float)
+        y = np.asarray(Y[i], dtype=float)
+        _plot(axq, s, q / 1000.0, color=col, ls=ls, lw=0.9, label=f"Q {lab}")
+        _plot(axy, s, y / 1000.0, color=col, ls=ls, lw=0.9, label=f"Y {lab}")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            yq = np.where(q > 0, sgn * y / q, np.nan)
+        _plot(axr, s, yq, color=col, ls=ls, lw=0.6, alpha=0.6, label=f"Y/Q {lab} (raw)")
+        if yq_2m and lab in yq_2m:
+            s2, v2 = yq_2m[lab]
+            axr.plot(s2, v2, color=col, ls=ls, lw=1.5, label=f"(Y/Q)2m {lab}")
+    if q_limit is not None:
+        axq.axhline(q_limit / 1000.0, color=LIMIT_COLOUR, lw=1.2, ls="-.", label=f"Qlim {q_limit / 1000:.0f} kN")
+    if yq_limit is not None:
+        axr.axhline(yq_limit, color=LIMIT_COLOUR, lw=1.2, ls="-.", label=f"(Y/Q)lim {yq_limit:g}")
+    axq.set_ylabel("Q [kN]")
+    axy.set_ylabel("Y [kN]")
+    axr.set_ylabel("Y/Q [-]")
+    for a in (axq, axy, axr):
+        a.grid(alpha=0.4)
+        a.legend(fontsize=7, loc="upper right", ncol=4)
+    axq.set_title(f"Wheel–rail forces of wheelset {wheelset}: vertical Q, lateral Y, derailment quotient Y/Q",
+                  fontsize=10)
+    if with_track:
+        axt = fig.add_subplot(gs[3], sharex=axq)
+        _track_panel(axt, track_s, curvature, cant)
+        axt.set_xlabel(f"position of wheelset {wheelset} along the track s [m]")
+    else:
+        axr.set_xlabel(f"position of wheelset {wheelset} along the track s [m]")
+    _footer(fig, source)
+    return fig
+
+
+def track_shifting(s: np.ndarray, sum_y: np.ndarray, *, limits: Sequence[float] | None = None,
+                   sum_y_2m: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
+                   source: str | None = None):
+    """Track-shifting force ΣY = Y_L + Y_R of every wheelset against distance, with its limit ±(ΣY)lim.
+
+    Parameters
+    ----------
+    s : ndarray (n,) or (n_wheelsets, n)
+        Distance [m] (per wheelset: its own position along the track).
+    sum_y : ndarray (n_wheelsets, n)
+        ΣY per wheelset [N] (track frame, + = left).
+    limits : sequence of float, optional
+        (ΣY)lim per wheelset [N] (drawn as ±).
+    sum_y_2m : dict, optional
+        ``{wheelset: (s_2m, values)}`` 2 m sliding means [m], [N].
+    source : str, optional
+        Footer text.
+
+    References
+    ----------
+    EN 14363:2016, track-shifting force (ΣY)2m; Prud'homme limit.
+    """
+    sum_y = np.atleast_2d(np.asarray(sum_y, dtype=float))
+    s_rows = np.broadcast_to(np.atleast_2d(np.asarray(s, dtype=float)), sum_y.shape)
+    fig = _new_figure(FIG_WIDTH, 4.0)
+    ax = fig.add_subplot(1, 1, 1)
+    for k in range(sum_y.shape[0]):
+        col = SERIES_COLOURS[k % len(SERIES_COLOURS)]
+        ls = SERIES_STYLES[k % len(SERIES_STYLES)]
+        if sum_y_2m and (k + 1) in sum_y_2m:
+            s2, v2 = sum_y_2m[k + 1]
+            ax.plot(s2, np.asarray(v2) / 1000.0, color=col, ls=ls, lw=1.1, label=f"(ΣY)2m wheelset {k + 1}")
+        else:
+            _plot(ax, s_rows[k], sum_y[k] / 1000.0, color=col, ls=ls, lw=0.8, label=f"ΣY wheelset {k + 1}")
+    if limits is not None and len(limits):
+        lim = float(np.min(limits))
+        for sign in (1, -1):
+            ax.axhline(sign * lim / 1000.0, color=LIMIT_COLOUR, lw=1.2, ls="-.",
+                       label=f"±(ΣY)lim {lim / 1000:.1f} kN" if sign > 0 else None)
+    ax.set_xlabel("position of the wheelset along the track s [m]")
+    ax.set_ylabel("ΣY [kN] (+ = left)")
+    ax.set_title("Track-shifting force per wheelset", fontsize=10)
+    ax.grid(alpha=0.4)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    _footer(fig, source)
+    return fig
+
+
+def wheelset_lateral(s: np.ndarray, y: np.ndarray, *, flange_clearance: float | None = None,
+                     source: str | None = None):
+    """Lateral displacement of every wheelset relative to the track centreline against distance.
+
+    Parameters
+    ----------
+    s : ndarray (n,) or (n_wheelsets, n)
+        Distance [m] (per wheelset: its own position along the track).
+    y : ndarray (n_wheelsets, n)
+        Lateral displacement [m] (+ = left).
+    flange_clearance : float, optional
+        Nominal flange clearance [m], drawn as ± lines.
+    source : str, optional
+        Footer text.
+    """
+    y = np.atleast_2d(np.asarray(y, dtype=float))
+    s_rows = np.broadcast_to(np.atleast_2d(np.asarray(s, dtype=float)), y.shape)
+    fig = _new_figure(FIG_WIDTH, 3.6)
+    ax = fig.add_subplot(1, 1, 1)
+    for k in range(y.shape[0]):
+        _plot(ax, s_rows[k], 1000.0 * y[k], color=SERIES_COLOURS[k % len(SERIES_COLOURS)],
+              ls=SERIES_STYLES[k % len(SERIES_STYLES)], lw=0.8, label=f"wheelset {k + 1}")
+    if flange_clearance:
+        for sign in (1, -1):
+            ax.axhline(sign * 1000 * flange_clearance, color="#777777", lw=0.8, ls="-.",
+                       label="flange clearance" if sign > 0 else None)
+    ax.set_xlabel("position of the wheelset along the track s [m]")
+    ax.set_ylabel("lateral displacement y [mm] (+ = left)")
+    ax.set_title("Wheelset lateral displacement relative to the track centreline", fontsize=10)
+    ax.grid(alpha=0.4)
+    ax.legend(fontsize=7, loc="upper right", ncol=4)
+    _footer(fig, source)
+    return fig
+
+
+def track_overview(s: np.ndarray, curvature: np.ndarray, cant: np.ndarray, *,
+                   irregularities: dict[str, np.ndarray] | None = None,
+                   line_speed: np.ndarray | None = None, speed: float | None = None,
+                   s_range: tuple[float, float] | None = None, source: str | None = None):
+    """Track overview: curvature and cant, irregularities per rail, line speed and the run's speed.
+
+    Parameters
+    ----------
+    s : ndarray (n,)
+        Distance [m].
+    curvature : ndarray (n,)
+        Curvature κ [1/m] (+ left-hand curve).
+    cant : ndarray (n,)
+        Cant [m] (+ right rail higher).
+    irregularities : dict, optional
+        ``{"vert_left": …, "vert_right": …, "lat_left": …, "lat_right": …}`` [m].
+    line_speed : ndarray (n,), optional
+        Permitted line speed [m/s].
+    speed : float, optional
+        The run's speed [m/s].
+    s_range : (float, float), optional
+        The simulated stretch [m], shaded.
+    source : str, optional
+        Footer text.
+    """
+    nrows = 2 + (1 if irregularities else 0)
+    fig = _new_figure(FIG_WIDTH, 2.2 * nrows + 0.6)
+    gs = fig.add_gridspec(nrows, 1)
+    ax0 = fig.add_subplot(gs[0])
+    _track_panel(ax0, s, curvature, cant)
+    with np.errstate(divide="ignore"):
+        kmax = float(np.nanmax(np.abs(curvature))) if len(curvature) else 0.0
+    rmin = f", smallest radius {1 / kmax:.0f} m" if kmax > 0 else ""
+    ax0.set_title(f"Track overview: length {float(s[-1] - s[0]):.0f} m{rmin}", fontsize=10)
+    row = 1
+    if irregularities:
+        axi = fig.add_subplot(gs[row], sharex=ax0)
+        for (name, arr), col, ls in zip(irregularities.items(), SERIES_COLOURS, ["-", "--", "-", "--"], strict=False):
+            if arr is not None:
+                _plot(axi, s, 1000.0 * np.asarray(arr), color=col, ls=ls, lw=0.6, label=name)
+        axi.set_ylabel("irregularity [mm]")
+        axi.grid(alpha=0.4)
+        axi.legend(fontsize=7, ncol=4, loc="upper right")
+        row += 1
+    axv = fig.add_subplot(gs[row], sharex=ax0)
+    if line_speed is not None:
+        axv.plot(s, 3.6 * np.asarray(line_speed), color="#333333", lw=1.0, label="line speed")
+    if speed is not None:
+        axv.axhline(3.6 * speed, color=LEFT_COLOUR, lw=1.2, ls="--", label=f"run speed {3.6 * speed:.0f} km/h")
+    axv.set_ylabel("speed [km/h]")
+    axv.set_xlabel("distance s [m]")
+    axv.grid(alpha=0.4)
+    if line_speed is not None or speed is not None:
+        axv.legend(fontsize=7, loc="lower right")
+    if s_range is not None:
+        for a in [ax0, axv] + ([axi] if irregularities else []):
+            a.axvspan(s_range[0], s_range[1], color="#56B4E9", alpha=0.12, lw=0)
+    _footer(fig, source)
+    return fig
+
+
+def overlay_bars(categories: Sequence[str], series: dict[str, np.ndarray], *, ylabel: str, title: str,
+                 limit: float | None = None, source: str | None = None):
+    """Grouped bars of one key figure per category (point, wheel, wheelset) for several runs.
+
+    Parameters
+    ----------
+    categories : sequence of str
+        Category labels (x axis).
+    series : dict
+        ``{run name: values (len(categories),)}``.
+    ylabel, title : str
+        Axis label (with unit) and title.
+    limit : float, optional
+        A limit line in the unit of the values.
+    source : str, optional
+        Footer text.
+    """
+    idx = np.arange(len(categories))
+    nser = max(len(series), 1)
+    w = 0.8 / nser
+    fig = _new_figure(FIG_WIDTH, 3.8)
+    ax = fig.add_subplot(1, 1, 1)
+    hatches = ["", "//", "..", "xx", "\\\\", "oo"]
+    for j, (name, vals) in enumerate(series.items()):
+        ax.bar(idx + (j - (nser - 1) / 2) * w, np.asarray(vals, dtype=float), w, label=name,
+               color=SERIES_COLOURS[j % len(SERIES_COLOURS)], edgecolor="#222222", linewidth=0.5,
+               hatch=hatches[j % len(hatches)])
+    if limit is not None:
+        ax.axhline(limit, color=LIMIT_COLOUR, lw=1.2, ls="-.", label=f"limit {limit:g}")
+    ax.set_xticks(idx, list(categories))
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.grid(axis="y", alpha=0.4)
+    ax.legend(fontsize=8, loc="upper right")
+    _footer(fig, source)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------- output
+
+
+def figure_png(fig, dpi: int = DEFAULT_DPI) -> bytes:
+    """Render a figure to PNG bytes (Agg)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    return buf.getvalue()
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = DEFAULT_DPI) -> bytes:
+    """Write a figure as PNG atomically and return the bytes written."""
+    from ridequal.io.atomic import atomic_path
+
+    data = figure_png(fig, dpi=dpi)
+    with atomic_path(Path(path)) as tmp:
+        Path(tmp).write_bytes(data)
+    return data

@@ -1,0 +1,183 @@
+"""Figures and the HTML report built from plain arrays (no simulator needed).
+
+Sources of the expected values: the project conventions (docs/conventions.md) for the derailment quotient's
+sign (Y/Q = sgn·Y/Q, sgn = +1 left, −1 right) and units (κ drawn in 1/km, cant in mm, forces in kN);
+the EN 12299 comfort scale as data (class order sets the colour); the figures' own contract (every
+peak of a long series survives the drawing envelope).
+"""
+
+import base64
+
+import numpy as np
+import pytest
+
+from ridequal.report import figures as F
+from ridequal.report.html import CSP, external_references, render_html, write_report
+
+CLASSES = ["very comfortable", "comfortable", "medium", "uncomfortable", "very uncomfortable"]
+
+
+def _lines(ax):
+    return {ln.get_label(): ln for ln in ax.get_lines()}
+
+
+def test_envelope_keeps_every_bin_extreme():
+    rng = np.random.default_rng(1)
+    n = 100_000
+    x = np.arange(n, dtype=float)
+    y = rng.standard_normal(n)
+    y[12_345] = 50.0  # an isolated spike
+    y[87_654] = -40.0
+    xe, ye = F.envelope(x, y, bins=1000)
+    assert xe.size == 2000
+    assert ye.max() == 50.0 and ye.min() == -40.0
+    assert 12_345.0 in xe and 87_654.0 in xe
+    # each bin of 100 samples contributes its own min and max, in order of occurrence
+    b = 7
+    seg = y[b * 100:(b + 1) * 100]
+    assert set(ye[2 * b:2 * b + 2]) == {seg.min(), seg.max()}
+    assert np.all(np.diff(xe) >= 0)
+    # short series untouched
+    xs, ys = F.envelope(x[:50], y[:50], bins=1000)
+    assert np.array_equal(ys, y[:50])
+
+
+def test_comfort_map_colours_follow_class_and_labels_show_values():
+    pos = np.array([[x, y, 1.0] for x in (-11.0, 0.0, 11.0) for y in (1.0, -1.0)])
+    nmv = np.array([2.3, 2.2, 0.8, 0.9, 4.5, 5.2])
+    cls = ["medium", "medium", "very comfortable", "very comfortable", "uncomfortable", "very uncomfortable"]
+    labels = [f"P{i + 1}" for i in range(6)]
+    fig = F.comfort_map(labels, pos, nmv, cls, CLASSES, thresholds=[1, 2, 4, 5], bogie_x=[9.5, -9.5],
+                        scale_name="EN 12299 (N scale 1/2/4/5)", source="unit test")
+    ax = fig.axes[0]
+    cols = [tuple(np.round(c.get_facecolors()[0][:3], 3)) for c in ax.collections]
+    from matplotlib.colors import to_rgb
+
+    expect = [tuple(np.round(to_rgb(F.CLASS_COLOURS[CLASSES.index(c)]), 3)) for c in cls]
+    assert cols == expect
+    texts = [t.get_text() for t in ax.texts]
+    for lab, v in zip(labels, nmv, strict=False):
+        assert lab in texts and f"{v:.2f}" in texts
+    assert "VU" in texts and "VC" in texts  # class abbreviations per point
+    assert any("bogie 1" in t and "+9.50" in t for t in texts)
+    assert "N_MV 0.80–5.20" in ax.get_title()
+    assert "[m]" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend[0] == "VC very comfortable (< 1)" and legend[-1] == "VU very uncomfortable (≥ 5)"
+    assert F.figure_png(fig)[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_wheel_forces_quotient_sign_units_and_limits():
+    n = 500
+    s = np.linspace(0.0, 250.0, n)
+    labels = ["1L", "1R", "2L", "2R"]
+    Q = np.full((4, n), 50e3)
+    Y = np.zeros((4, n))
+    Y[0] = 10e3  # left wheel pushed to the left: flanging on the left rail -> +0.2
+    Y[1] = 15e3  # right wheel pushed to the left: toward the track centre -> -0.3 by convention
+    kappa = np.full(n, 1 / 500.0)
+    cant = np.full(n, 0.1)
+    fig = F.wheel_forces(s, Q, Y, labels, wheelset=1, track_s=s, curvature=kappa, cant=cant,
+                         yq_limit=0.8, q_limit=144.5e3)
+    axq, axy, axr, axt = fig.axes[:4]
+    lq = _lines(axq)
+    assert np.allclose(lq["Q 1L"].get_ydata(), 50.0)  # kN
+    assert np.allclose(lq["Qlim 144 kN"].get_ydata(), 144.5)
+    lr = _lines(axr)
+    assert np.allclose(lr["Y/Q 1L (raw)"].get_ydata(), 0.2)
+    assert np.allclose(lr["Y/Q 1R (raw)"].get_ydata(), -0.3)
+    assert np.allclose(lr["(Y/Q)lim 0.8"].get_ydata(), 0.8)
+    assert np.allclose(_lines(axt)["curvature κ [1/km]"].get_ydata(), 2.0)  # 1/500 m = 2 /km
+    cant_ax = fig.axes[-1]
+    assert np.allclose(cant_ax.get_lines()[0].get_ydata(), 100.0)  # mm
+    assert axq.get_ylabel() == "Q [kN]" and axr.get_ylabel() == "Y/Q [-]"
+    with pytest.raises(ValueError, match="wheelset 3"):
+        F.wheel_forces(s, Q, Y, labels, wheelset=3)
+
+
+def test_track_shifting_sums_and_symmetric_limit():
+    n = 100
+    s = np.linspace(0, 50, n)
+    sum_y = np.vstack([np.full(n, 12e3), np.full(n, -5e3)])
+    fig = F.track_shifting(s, sum_y, limits=[46.4e3, 46.4e3])
+    ls = _lines(fig.axes[0])
+    assert np.allclose(ls["ΣY wheelset 1"].get_ydata(), 12.0)
+    assert np.allclose(ls["ΣY wheelset 2"].get_ydata(), -5.0)
+    limit_y = sorted(float(ln.get_ydata()[0]) for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "-.")
+    assert limit_y == pytest.approx([-46.4, 46.4])
+
+
+def test_wheelset_lateral_in_mm_and_track_overview():
+    s = np.linspace(0, 1000, 2001)
+    y = np.vstack([np.full(s.size, 0.003), np.full(s.size, -0.002)])
+    fig = F.wheelset_lateral(s, y, flange_clearance=0.007)
+    ls = _lines(fig.axes[0])
+    assert np.allclose(ls["wheelset 1"].get_ydata(), 3.0) and np.allclose(ls["wheelset 2"].get_ydata(), -2.0)
+    kappa = np.where(s > 500, -1 / 400.0, 0.0)
+    fig = F.track_overview(s, kappa, np.where(s > 500, -0.12, 0.0), irregularities={"vert_left": 0 * s},
+                           line_speed=np.full(s.size, 100 / 3.6), speed=85 / 3.6, s_range=(100, 600))
+    assert "smallest radius 400 m" in fig.axes[0].get_title()
+    speed_ax = [a for a in fig.axes if a.get_ylabel() == "speed [km/h]"][0]
+    assert np.allclose(_lines(speed_ax)["line speed"].get_ydata(), 100.0)
+    assert np.allclose(_lines(speed_ax)["run speed 85 km/h"].get_ydata(), 85.0)
+
+
+def test_partial_indices_and_cc_draw_given_values():
+    labels = ["P1", "P2", "P3"]
+    fig = F.partial_indices(labels, np.array([0.5, 0.4, 0.6]), np.array([1.0, 0.8, 1.2]),
+                            np.array([1.5, 1.1, 1.7]), np.array([1.87, 1.42, 2.17]))
+    heights = sorted(round(p.get_height(), 3) for p in fig.axes[0].patches)
+    assert heights == sorted([0.5, 0.4, 0.6, 1.0, 0.8, 1.2, 1.5, 1.1, 1.7])
+    t = np.arange(10.0)
+    fig = F.continuous_comfort(t * 20, {"x": t * 0 + 0.1, "y": t * 0 + 0.25, "z": t * 0 + 0.35}, label="P2")
+    ls = _lines(fig.axes[0])
+    assert np.allclose(ls["Cc_y"].get_ydata(), 0.25)
+    assert fig.axes[0].get_ylabel() == "Cc [m/s²]"
+
+
+def _png(color=(255, 0, 0)):
+    fig = F._new_figure(2, 1)
+    fig.patch.set_facecolor(np.array(color) / 255)
+    return F.figure_png(fig)
+
+
+def test_html_is_self_contained_escaped_and_embeds_each_figure(tmp_path):
+    figs = [{"name": f"f{i}", "caption": f"caption {i}", "png": _png()} for i in range(3)]
+    doc = {"title": "run <1>", "passed": False, "identity": [("track", "a&b.csv")],
+           "verdicts": {"columns": ["criterion", "passed"], "rows": [["(Y/Q)2m", False]]},
+           "sections": [{"title": "Figures", "figures": figs,
+                         "tables": [{"title": "t", "columns": ["a"], "rows": [["<script>alert(1)</script>"]]}]}]}
+    text = render_html(doc)
+    assert text.count('<img alt="') == 3
+    assert "<script>" not in text and "&lt;script&gt;" in text
+    assert "run &lt;1&gt;" in text and "a&amp;b.csv" in text
+    assert f'content="{CSP}"' in text
+    assert external_references(text) == []
+    assert 'class="fail">FAIL' in text and "at least one criterion FAILED" in text
+    import re
+
+    for uri in re.findall(r'src="data:image/png;base64,([^"]+)"', text):
+        assert base64.b64decode(uri)[:8] == b"\x89PNG\r\n\x1a\n"
+    out = write_report(tmp_path / "r.html", doc)
+    assert out.read_text(encoding="utf-8") == text
+    # a failure while rendering leaves no file (atomic)
+    with pytest.raises(TypeError):
+        write_report(tmp_path / "bad.html", {"title": "x", "sections": [{"title": "s", "figures": [{"png": 3}]}]})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.html"]
+
+
+def test_external_references_finds_urls():
+    text = ('<img src="https://a.b/c.png"><link href="http://x/y.css"><img src="data:image/png;base64,AA">'
+            '<div style="background:url(//cdn/z.png)"></div>')
+    assert external_references(text) == ["https://a.b/c.png", "http://x/y.css", "//cdn/z.png"]
+
+
+def test_long_tables_fold_short_ones_do_not():
+    from ridequal.report.html import COLLAPSE_ROWS
+
+    def doc(n):
+        return {"title": "t", "sections": [{"title": "s", "tables": [{"columns": ["a"], "rows": [[i] for i in range(n)]}]}]}
+
+    assert "<details>" not in render_html(doc(COLLAPSE_ROWS))
+    text = render_html(doc(COLLAPSE_ROWS + 1))
+    assert f"<details><summary>{COLLAPSE_ROWS + 1} rows" in text and text.count("<tr>") == COLLAPSE_ROWS + 2
