@@ -1,0 +1,153 @@
+"""The per-run work of a campaign: one case through the whole ``ridequal run`` pipeline.
+
+:func:`execute_case` is a picklable top-level function (the executors send it to worker processes or
+Dask workers by reference): it applies the case's load case and profile pair to the vehicle, calls
+:func:`ridequal.pipeline.run_job` into the run's folder and returns the run's result record in the
+shape the campaign summary reads (:mod:`ridequal.batch.summary`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+VEHICLE_FILE = "vehicle.toml"
+
+
+def _looks_like_file(value: str) -> bool:
+    return "/" in value or "\\" in value or "." in Path(value).name
+
+
+def apply_conditions(vehicle, case: dict):
+    """Apply a case's load case (``scale``/``set`` of dotted keys) and profile pair to a Vehicle.
+
+    ``vehicle`` is a :class:`ridequal.vehicle.Vehicle` (changed in place, re-validated by
+    :meth:`Vehicle.set`); the profile pair is set on every wheelset (``wheel_profile``,
+    ``rail_profile``). Relative profile file names already in the definition are made absolute
+    (against the vehicle file's folder) so that the changed definition can be written elsewhere.
+    Returns True when anything changed.
+    """
+    from ridequal.batch.campaign import scaled
+
+    changed = False
+    load = case.get("load")
+    if load:
+        for k, f in load.get("scale", {}).items():
+            vehicle.set(k, scaled(vehicle.get(k), float(f)))
+            changed = True
+        for k, v in load.get("set", {}).items():
+            vehicle.set(k, v)
+            changed = True
+    prof = case.get("profile")
+    base = Path(case["vehicle_path"]).parent
+    for ws in list(vehicle.to_dict().get("wheelsets", {})):
+        for side in ("wheel", "rail"):
+            key = f"wheelsets.{ws}.{side}_profile"
+            if prof is not None:
+                vehicle.set(key, prof[side])
+                changed = True
+            else:
+                try:
+                    cur = vehicle.get(key)
+                except Exception:  # noqa: BLE001 - the key may be defaulted, not written
+                    continue
+                if isinstance(cur, str) and _looks_like_file(cur) and not Path(cur).is_absolute():
+                    vehicle.set(key, str((base / cur).resolve()))
+    return changed
+
+
+def vehicle_for_case(case: dict):
+    """The case's Vehicle (:func:`ridequal.vehicle.load_vehicle` + :func:`apply_conditions`) and
+    whether it differs from the file."""
+    from ridequal.vehicle import load_vehicle
+
+    veh = load_vehicle(case["vehicle_path"])
+    return veh, apply_conditions(veh, case)
+
+
+def _num(v):
+    if isinstance(v, bool) or v is None:
+        return None
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+def result_from_job(summary: dict) -> dict:
+    """The run result record of the campaign summary from ``JobResult.summary``.
+
+    ``criteria``: one per criterion, the job's governing row (``summary["verdicts"]``: the failing row
+    with the largest value/limit, else the largest), with ``pass`` None for informative criteria;
+    ``figures``: scalar key figures for the campaign plots, SI units: ``max_yq`` [-], ``max_sum_y`` [N],
+    ``max_q`` [N], ``n_mv_max``, ``n_mv_min`` [-]; ``passed``: the job's own verdict.
+    """
+    criteria = []
+    for v in summary.get("verdicts") or []:
+        criteria.append({"name": str(v.get("criterion")), "value": _num(v.get("value")),
+                         "limit": _num(v.get("limit")), "pass": v.get("passed"),
+                         "where": v.get("where"), "unit": v.get("unit", ""),
+                         "n_entries": v.get("n_rows"), "n_failed": v.get("n_failed")})
+    figures = {}
+    saf = summary.get("safety") or {}
+    for key in ("max_yq", "max_sum_y", "max_q"):
+        entry = saf.get(key)
+        if isinstance(entry, dict) and _num(entry.get("value")) is not None:
+            figures[key] = _num(entry["value"])
+            if key == "max_sum_y":
+                figures[key] = abs(figures[key])
+    com = summary.get("comfort") or {}
+    for key in ("n_mv_max", "n_mv_min"):
+        if _num(com.get(key)) is not None:
+            figures[key] = _num(com[key])
+    passed = summary.get("passed")
+    if passed is None:
+        passed = all(c["pass"] is not False for c in criteria)
+    return {"passed": bool(passed), "criteria": criteria, "figures": figures}
+
+
+def execute_case(case: dict, out_dir: str) -> dict:
+    """Run one case of a campaign through :func:`ridequal.pipeline.run_job` into ``out_dir``.
+
+    Parameters
+    ----------
+    case : dict
+        A case of :func:`ridequal.batch.campaign.expand` (speed [m/s], friction, section, load, profiles,
+        standard, category, simulation options).
+    out_dir : str
+        The run's folder (a staging folder of the engine; the engine adds ``done.json`` afterwards).
+
+    Returns
+    -------
+    dict
+        ``{"passed", "criteria", "figures", "job": JobResult.summary}`` (see
+        :mod:`ridequal.batch.summary`).
+    """
+    from ridequal.pipeline import run_job
+
+    out = Path(out_dir)
+    veh, changed = vehicle_for_case(case)
+    vehicle_path = case["vehicle_path"]
+    if changed:  # the definition actually run, kept with the run's files
+        out.mkdir(parents=True, exist_ok=True)
+        vehicle_path = str(out / VEHICLE_FILE)
+        with open(vehicle_path, "w", encoding="utf-8") as fh:
+            fh.write(veh.toml_text)
+    options = dict(case.get("simulation") or {})
+    options["friction"] = case["friction"]
+    if case.get("s_from") is not None:
+        options["s_from"] = case["s_from"]
+    if case.get("s_to") is not None:
+        options["s_to"] = case["s_to"]
+    job = run_job(track_path=case["track_path"], vehicle_path=vehicle_path, speed=case["speed"],
+                  points_path=case.get("points_path"), standard=case["standard"],
+                  category=case["category"], out_dir=str(out), progress=None, **options)
+    result = result_from_job(job.summary)
+    # the job's own summary, without its paths (they name the staging folder, renamed afterwards)
+    result["job"] = {k: v for k, v in job.summary.items() if k != "files"}
+    result["files"] = sorted(str(p) for p in job.files)
+    return result
+
+
+__all__ = ["execute_case", "apply_conditions", "vehicle_for_case", "result_from_job"]

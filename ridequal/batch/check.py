@@ -1,0 +1,106 @@
+"""Evaluate existing run files against a standard without simulating again (``ridequal check``).
+
+Each run file is evaluated again exactly as ``ridequal run`` evaluates a fresh simulation
+(:func:`ridequal.pipeline.evaluate`: :func:`ridequal.safety.evaluate_safety` on the wheel forces and
+car-body accelerations, EN 12299 comfort on the floor accelerations, informative), against the standard
+and category asked for; the stored ``/safety`` and ``/comfort`` results are not reused. The test zones need the track:
+``track_file`` when given, else the track file named in the run file (attribute ``track_file``) when it
+still exists with the same sha256 (``track_sha256``), else none (the safety module then evaluates the
+whole record as one section, see docs/safety.md).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ridequal.errors import InputError
+
+
+def find_run_files(paths) -> list[Path]:
+    """Run files named, or found (``*.h5``, recursively, hidden folders skipped) in the folders named."""
+    files: list[Path] = []
+    for p in paths:
+        p = Path(p)
+        if p.is_dir():
+            found = sorted(q for q in p.rglob("*.h5")
+                           if not any(part.startswith(".") for part in q.relative_to(p).parts))
+            if not found:
+                raise InputError("no run file (*.h5) in this folder", file=p)
+            files.extend(found)
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InputError("file not found", file=p)
+    return list(dict.fromkeys(files))
+
+
+def _track_for(run_attrs: dict, track_file, cache: dict):
+    from ridequal.runfile import file_sha256
+    from ridequal.track import read_track
+
+    if track_file is not None:
+        key = str(track_file)
+        if key not in cache:
+            cache[key] = read_track(track_file)
+        return cache[key], key
+    tf = run_attrs.get("track_file")
+    sha = run_attrs.get("track_sha256")
+    if tf and sha and os.path.isfile(tf):
+        key = str(tf)
+        if key not in cache:
+            cache[key] = read_track(tf) if file_sha256(tf) == sha else None
+        return cache[key], (key if cache[key] is not None else None)
+    return None, None
+
+
+def check_file(path, standard: str, category: str = "coach", track_file=None, comfort: bool = True,
+               _cache: dict | None = None) -> dict:
+    """Evaluate one run file again, with the evaluation ``ridequal run`` uses (:func:`ridequal.pipeline.evaluate`).
+
+    Returns ``{"path", "passed", "speed", "speed_kmh", "track", "verdicts", "safety", "comfort"}``:
+    ``verdicts`` are the governing row per criterion exactly as in a run's ``summary.json``
+    (criterion, item, value, limit, unit, passed, where), ``safety`` is ``SafetyResult.to_dict()``,
+    ``comfort`` holds ``n_mv`` per floor point and ``n_mv_max``/``n_mv_min`` (absent without floor
+    accelerations or with ``comfort=False``).
+    """
+    import numpy as np
+
+    from ridequal.pipeline import evaluate, safety_series, safety_view, summarise
+    from ridequal.runfile import open_run_h5, read_run
+
+    cache = {} if _cache is None else _cache
+    path = Path(path)
+    run = read_run(path, parts=("floor", "wheels", "wheelsets"))
+    if run.Q is None or run.Y is None:
+        raise InputError("the run file has no wheel forces (/wheels/Q, /wheels/Y); nothing to check", file=path)
+    with open_run_h5(path) as f:
+        q0 = np.asarray(f["wheels/Q0"][...], dtype=float) if "Q0" in f["wheels"] else None
+    track, track_used = _track_for(run.attrs, track_file, cache)
+    c_res, s_res = evaluate(run, standard=standard, category=category, track=track, q0=q0, comfort=comfort)
+    sview = safety_view(s_res.to_dict(), safety_series(s_res))
+    summ = summarise(run, None, sview)
+    out = {"path": str(path), "speed": run.speed, "speed_kmh": None if run.speed is None else run.speed * 3.6,
+           "track": track_used, "passed": bool(summ["passed"]), "verdicts": summ["verdicts"],
+           "safety": s_res.to_dict()}
+    if c_res is not None:
+        pts = c_res.to_dict().get("points", {})
+        nmv = {lab: p.get("N_MV") for lab, p in pts.items()}
+        vals = [v for v in nmv.values() if isinstance(v, (int, float)) and np.isfinite(v)]
+        out["comfort"] = {"n_mv": nmv, "n_mv_max": max(vals) if vals else None,
+                          "n_mv_min": min(vals) if vals else None}
+    return out
+
+
+def check_files(files, standard: str, category: str = "coach", track_file=None, comfort: bool = True,
+                progress=None) -> dict:
+    """Evaluate several run files; the result is the JSON of ``ridequal check --json``."""
+    cache: dict = {}
+    results = []
+    for i, f in enumerate(files):
+        results.append(check_file(f, standard, category, track_file, comfort, cache))
+        if progress is not None:
+            progress(i + 1, len(files))
+    n_failed = sum(1 for r in results if not r["passed"])
+    return {"standard": standard, "category": category, "n_files": len(results), "n_failed": n_failed,
+            "passed": n_failed == 0, "files": results}

@@ -1,0 +1,479 @@
+"""Where the runs of a campaign execute: in this process, in local processes, or on Dask.
+
+Every executor runs the same picklable top-level task, :func:`run_case_task`, and yields its result
+records in completion order. The task never raises for a failing run: it returns a record with the error
+(one line), so one bad run does not stop the others. Only the loss of a worker (a crash, a kill) shows up
+here, and it is turned into a failed record as well.
+
+- :class:`SerialExecutor`: one run after the other in this process (``--serial``).
+- :class:`ProcessExecutor`: :class:`concurrent.futures.ProcessPoolExecutor` with the ``forkserver``
+  start method where available (else ``spawn``): numba and threads do not mix well with ``fork``.
+- :class:`DaskExecutor`: a ``distributed.LocalCluster`` started here (``--workers N``) or a running
+  scheduler (``--scheduler ADDRESS``). Dask is optional (``pip install 'ridequal[dask]'``) and imported
+  only here, only when used.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import shutil
+import socket
+import tempfile
+import threading
+import time
+import traceback
+from pathlib import Path
+from typing import Callable, Iterator
+
+from ridequal.errors import InputError
+
+DONE = "done.json"
+ERROR = "error.json"
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception as one line: ``Type: message``."""
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _umask() -> int:
+    """The process umask, read without changing it (Linux /proc), else the usual 0o022."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    return 0o022
+
+
+def file_mode() -> int:
+    """Mode for files written here: 0o666 minus the umask (temporary files are created 0o600)."""
+    return 0o666 & ~_umask()
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write text to ``path`` atomically (temporary name, fsync, rename), readable as the umask allows."""
+    from ridequal.io.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, file_mode())
+
+
+def _write_json_atomic(path: Path, obj) -> None:
+    from ridequal.io.jsonout import dumps
+
+    write_text_atomic(path, dumps(obj, indent=1))
+
+
+def read_done(run_dir: Path, run_id: str) -> dict | None:
+    """The ``done.json`` of a finished run, or None when the run is not complete (or the marker is bad)."""
+    try:
+        with open(Path(run_dir) / DONE, encoding="utf-8") as fh:
+            done = json.load(fh)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(done, dict) or done.get("id") != run_id or done.get("status") != "ok" \
+            or not isinstance(done.get("result"), dict):
+        return None
+    return done
+
+
+def _publish(stage: Path, run_dir: Path) -> None:
+    """Move a finished staging folder onto the run folder (replacing an old incomplete one)."""
+    os.chmod(stage, 0o777 & ~_umask())  # mkdtemp made it 0o700
+    if run_dir.exists():
+        trash = Path(tempfile.mkdtemp(prefix=f".{run_dir.name}.", suffix=".old", dir=run_dir.parent))
+        os.replace(run_dir, trash / run_dir.name)
+        shutil.rmtree(trash, ignore_errors=True)
+    os.replace(stage, run_dir)
+
+
+def run_case_task(case_fn: Callable[[dict, str], dict], case: dict, runs_dir: str,
+                  ship: bool = False) -> dict:
+    """Execute one run and record it; the unit of work every executor runs.
+
+    The run works in a hidden staging folder ``runs/.<id>.<random>.staging``; when ``case_fn`` returns,
+    ``done.json`` is written into it atomically, last, and the folder is renamed to ``runs/<id>`` (a
+    directory rename is atomic). On an exception the folder holds only ``error.json`` (the error in one
+    line, and the traceback) and no ``done.json``, so the run is done again next time. A run killed
+    half-way leaves only a hidden staging folder, removed by the next campaign.
+
+    Parameters
+    ----------
+    case_fn : callable
+        ``case_fn(case, out_dir) -> dict``: does the run, writing its files into ``out_dir``; returns
+        the run's result record (``passed``, ``criteria``, ``figures``); must be importable by workers.
+    case : dict
+        The case (see :func:`ridequal.batch.campaign.expand`).
+    runs_dir : str
+        Folder that holds one sub-folder per run.
+    ship : bool
+        When true (workers on other machines without the output folder) the run is done in a local
+        temporary folder and its files are returned in the record (``files``: name → bytes) for the
+        client to publish (:func:`publish_shipped`).
+
+    Returns
+    -------
+    dict
+        ``{"id", "status": "ok"|"failed", "error", "result", "elapsed", "worker"}``.
+    """
+    run_id = case["id"]
+    t0 = time.perf_counter()
+    base = Path(tempfile.mkdtemp(prefix="ridequal-ship-")) if ship else Path(runs_dir)
+    base.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{run_id}.", suffix=".staging", dir=base))
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    record: dict = {"id": run_id, "worker": worker}
+    try:
+        try:
+            result = case_fn(case, str(stage))
+            if not isinstance(result, dict):
+                raise TypeError(f"the case function returned {type(result).__name__}, expected a dict")
+            record.update(status="ok", error=None, result=result)
+        except Exception as e:  # noqa: BLE001 - a failing run is recorded, never stops the campaign
+            for p in list(stage.iterdir()):  # partial results never count: keep only the error
+                if p.is_dir():
+                    shutil.rmtree(p, ignore_errors=True)
+                else:
+                    p.unlink(missing_ok=True)
+            record.update(status="failed", error=one_line(e), result=None)
+            _write_json_atomic(stage / ERROR, {"id": run_id, "status": "failed", "error": record["error"],
+                                               "traceback": traceback.format_exc(), "finished": _now(),
+                                               "case": case})
+        record["elapsed"] = time.perf_counter() - t0
+        if record["status"] == "ok":
+            _write_json_atomic(stage / DONE, {"id": run_id, "status": "ok", "finished": _now(),
+                                              "elapsed": record["elapsed"], "worker": worker,
+                                              "case": case, "result": record["result"]})
+        if ship:
+            files = {}
+            for p in sorted(stage.rglob("*")):
+                if p.is_file():
+                    files[str(p.relative_to(stage))] = p.read_bytes()
+            record["files"] = files
+        else:
+            _publish(stage, Path(runs_dir) / run_id)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+        if ship:
+            shutil.rmtree(base, ignore_errors=True)
+    return record
+
+
+def publish_shipped(record: dict, runs_dir: Path) -> dict:
+    """Write the files a shipped record carries into ``runs/<id>`` (``done.json`` last, then rename)."""
+    files = record.pop("files", None)
+    if files is None:
+        return record
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{record['id']}.", suffix=".staging", dir=runs_dir))
+    try:
+        names = sorted(files, key=lambda n: n == DONE)
+        for name in names:
+            dst = stage / name
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            with open(dst, "wb") as fh:
+                fh.write(files[name])
+                fh.flush()
+                os.fsync(fh.fileno())
+        _publish(stage, runs_dir / record["id"])
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    return record
+
+
+#: (path key, sha256 key) of the input files of a case; profile files are in case["profile"]
+INPUT_KEYS = (("track_path", "track_sha256"), ("vehicle_path", "vehicle_sha256"),
+              ("points_path", "points_sha256"))
+
+
+def case_inputs(case: dict) -> list[tuple[str, str]]:
+    """The input files of a case as (path, sha256) pairs."""
+    out = []
+    for pk, hk in INPUT_KEYS:
+        if case.get(pk) and case.get(hk):
+            out.append((case[pk], case[hk]))
+    prof = case.get("profile") or {}
+    for side in ("wheel", "rail"):
+        if prof.get(side + "_sha256"):
+            out.append((prof[side], prof[side + "_sha256"]))
+    return out
+
+
+def materialise_inputs(case: dict, inputs: dict[str, tuple[str, bytes]]) -> dict:
+    """Write shipped input files into a local cache (``<tmp>/ridequal-inputs/<sha256>/<name>``, each once,
+    checked against its sha256) and return the case with its paths pointing there."""
+    import hashlib
+
+    root = Path(tempfile.gettempdir()) / "ridequal-inputs"
+    local: dict[str, str] = {}
+    for sha, (name, data) in inputs.items():
+        target = root / sha / name
+        if not target.is_file():
+            if hashlib.sha256(data).hexdigest() != sha:
+                raise ValueError(f"shipped input {name} does not match its sha256")
+            from ridequal.io.atomic import atomic_path
+
+            with atomic_path(target) as tmp:
+                Path(tmp).write_bytes(data)
+        local[sha] = str(target)
+    case = json.loads(json.dumps(case))  # a deep copy
+    for pk, hk in INPUT_KEYS:
+        if case.get(hk) in local:
+            case[pk] = local[case[hk]]
+    prof = case.get("profile") or {}
+    for side in ("wheel", "rail"):
+        if prof.get(side + "_sha256") in local:
+            prof[side] = local[prof[side + "_sha256"]]
+    return case
+
+
+def run_shipped_case_task(case_fn, case: dict, runs_dir: str, ship: bool,
+                          inputs: dict[str, tuple[str, bytes]]) -> dict:
+    """:func:`run_case_task` on a worker that receives the input files with the task (``inputs``:
+    sha256 → (file name, bytes)) instead of reading them at the client's paths."""
+    return run_case_task(case_fn, materialise_inputs(case, inputs), runs_dir, ship)
+
+
+def _lost_record(case: dict, exc: BaseException) -> dict:
+    return {"id": case["id"], "status": "failed", "error": f"worker lost: {one_line(exc)}", "result": None,
+            "elapsed": None, "worker": None}
+
+
+class SerialExecutor:
+    """Runs one case after the other in this process."""
+
+    name = "serial"
+    workers = 1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def run(self, case_fn, cases: list[dict], runs_dir: Path) -> Iterator[dict]:
+        for case in cases:
+            yield run_case_task(case_fn, case, str(runs_dir))
+
+
+def _watch_parent(pid: int) -> None:
+    """Worker initializer: exit when the campaign process is gone (killed), not run on as an orphan."""
+
+    def loop():
+        while True:
+            time.sleep(0.5)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:
+                pass
+
+    threading.Thread(target=loop, daemon=True, name="ridequal-parent-watch").start()
+
+
+def mp_context():
+    """The multiprocessing context for local workers: ``forkserver`` where available, else ``spawn``."""
+    import multiprocessing as mp
+
+    methods = mp.get_all_start_methods()
+    return mp.get_context("forkserver" if "forkserver" in methods else "spawn")
+
+
+class ProcessExecutor:
+    """Runs cases on ``workers`` local processes (:class:`concurrent.futures.ProcessPoolExecutor`).
+
+    A worker that dies (segfault, out of memory, killed) breaks the pool; the runs that were in flight
+    are retried once on a fresh pool, then recorded as failed.
+    """
+
+    name = "processes"
+
+    def __init__(self, workers: int | None = None):
+        self.workers = max(1, int(workers or os.cpu_count() or 1))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def _pool(self, n_tasks: int):
+        from concurrent.futures import ProcessPoolExecutor
+
+        return ProcessPoolExecutor(max_workers=max(1, min(self.workers, n_tasks)), mp_context=mp_context(),
+                                   initializer=_watch_parent, initargs=(os.getpid(),))
+
+    def run(self, case_fn, cases: list[dict], runs_dir: Path) -> Iterator[dict]:
+        from concurrent.futures import as_completed
+        from concurrent.futures.process import BrokenProcessPool
+
+        pending = list(cases)
+        tries: dict[str, int] = {}
+        while pending:
+            pool = self._pool(len(pending))
+            broken: list[dict] = []
+            try:
+                futures = {pool.submit(run_case_task, case_fn, c, str(runs_dir)): c for c in pending}
+                pending = []
+                for fut in as_completed(futures):
+                    case = futures[fut]
+                    try:
+                        yield fut.result()
+                    except BrokenProcessPool as e:
+                        tries[case["id"]] = tries.get(case["id"], 0) + 1
+                        if tries[case["id"]] > 1:
+                            yield _lost_record(case, e)
+                        else:
+                            broken.append(case)
+                    except Exception as e:  # noqa: BLE001 - e.g. an unpicklable result
+                        yield _lost_record(case, e)
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+            pending = broken
+
+
+DASK_MISSING = "Dask is not installed: pip install 'ridequal[dask]'"
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise InputError(DASK_MISSING) from None
+    return distributed
+
+
+class DaskExecutor:
+    """Runs cases on Dask: a ``LocalCluster`` of ``workers`` processes, or the scheduler at ``address``.
+
+    Each run is one task (``pure=False``, named ``ridequal-<id>``). With ``ship=True`` the workers send
+    the run files back to this process (for workers that cannot write the output folder); otherwise
+    they write into the output folder themselves, which must then be reachable at the same path. With
+    ``ship_inputs=True`` (default: as ``ship``) the input files (track, vehicle, points, profile files) are
+    sent to every worker once (``client.scatter(..., broadcast=True)``) and written into a local cache
+    there, so the workers need no access to the client's files.
+    """
+
+    name = "dask"
+
+    def __init__(self, workers: int | None = None, address: str | None = None, ship: bool | None = None,
+                 threads_per_worker: int = 1, processes: bool = True, ship_inputs: bool | None = None):
+        self.n_workers = workers
+        self.address = address
+        self.ship = bool(address) if ship is None else ship
+        self.ship_inputs = self.ship if ship_inputs is None else ship_inputs
+        self.threads_per_worker = threads_per_worker
+        self.processes = processes
+        self.client = None
+        self.cluster = None
+        self.workers = workers or 0
+        _import_distributed()  # fail at once, with the install hint, when Dask is missing
+
+    @property
+    def active(self) -> bool:
+        """True between :meth:`__enter__` and :meth:`__exit__` (connected / cluster running)."""
+        return self.client is not None
+
+    def __enter__(self):
+        if self.active:
+            return self
+        distributed = _import_distributed()
+        if self.address:
+            try:
+                self.client = distributed.Client(self.address, timeout="20s")
+            except (OSError, TimeoutError) as e:
+                raise InputError(f"--scheduler: cannot connect to the Dask scheduler at {self.address}: "
+                                 f"{one_line(e)}") from None
+            self.workers = len(self.client.scheduler_info().get("workers", {}))
+        else:
+            n = max(1, int(self.n_workers or os.cpu_count() or 1))
+            self.cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=self.threads_per_worker,
+                                                    processes=self.processes, dashboard_address=None,
+                                                    silence_logs=40)
+            self.client = distributed.Client(self.cluster)
+            self.workers = n
+        return self
+
+    def __exit__(self, *exc):
+        with contextlib.suppress(Exception):
+            if self.client is not None:
+                self.client.close()
+        with contextlib.suppress(Exception):
+            if self.cluster is not None:
+                self.cluster.close()
+        self.client = None
+        self.cluster = None
+        return False
+
+    def run(self, case_fn, cases: list[dict], runs_dir: Path) -> Iterator[dict]:
+        distributed = _import_distributed()
+        futures = {}
+        shipped = {}
+        if self.ship_inputs:  # each input file once to every worker, then referenced by its future
+            data = {}
+            for c in cases:
+                for path, sha in case_inputs(c):
+                    if sha not in data:
+                        data[sha] = (Path(path).name, Path(path).read_bytes())
+            if data:
+                scattered = self.client.scatter(list(data.values()), broadcast=True)
+                shipped = dict(zip(data, scattered, strict=True))
+        for c in cases:
+            key = f"ridequal-{c['id']}-{os.getpid()}-{time.time_ns()}"
+            if self.ship_inputs:
+                inputs = {sha: shipped[sha] for _p, sha in case_inputs(c)}
+                f = self.client.submit(run_shipped_case_task, case_fn, c, str(runs_dir), self.ship, inputs,
+                                       pure=False, key=key)
+            else:
+                f = self.client.submit(run_case_task, case_fn, c, str(runs_dir), self.ship, pure=False, key=key)
+            futures[f.key] = (f, c)
+        try:
+            for fut in distributed.as_completed([f for f, _c in futures.values()]):
+                case = futures[fut.key][1]
+                try:
+                    rec = fut.result()
+                except Exception as e:  # noqa: BLE001 - KilledWorker, lost connection, ...
+                    yield _lost_record(case, e)
+                    continue
+                if "files" in rec:
+                    publish_shipped(rec, Path(runs_dir))
+                yield rec
+        finally:
+            for f, _c in futures.values():
+                with contextlib.suppress(Exception):
+                    f.cancel()
+
+
+def make_executor(kind: str = "processes", workers: int | None = None, scheduler: str | None = None,
+                  ship: bool | None = None):
+    """Executor by name: ``serial``, ``processes`` (default), ``dask`` (LocalCluster or ``scheduler``)."""
+    if scheduler:
+        return DaskExecutor(address=scheduler, ship=ship)
+    if kind == "serial":
+        return SerialExecutor()
+    if kind == "processes":
+        return ProcessExecutor(workers)
+    if kind == "dask":
+        return DaskExecutor(workers=workers, ship=ship)
+    raise InputError(f"unknown executor {kind!r}; expected serial, processes or dask")
+
+
+__all__ = ["SerialExecutor", "ProcessExecutor", "DaskExecutor", "make_executor", "run_case_task",
+           "run_shipped_case_task", "materialise_inputs", "case_inputs",
+           "read_done", "publish_shipped", "DONE", "ERROR", "one_line", "mp_context", "DASK_MISSING"]

@@ -1,0 +1,400 @@
+"""Campaign summary: verdicts per criterion × condition, governing (worst) runs, tables and report.
+
+A *condition* is everything about a run except its speed: vehicle, track section, load case, profile
+pair and friction (:func:`ridequal.batch.campaign.condition_label`). For each criterion and condition the
+verdict is ``fail`` when any run of that condition fails the criterion, ``incomplete`` when none fails
+but a run is missing (it failed with an error), and ``pass`` otherwise. The governing run of a
+criterion is its worst run: a failing one first, then the one of highest utilisation (value/limit, or
+the criterion's own ``utilisation`` when it gives one).
+
+Result records of runs (what the case function returns) have the shape::
+
+    {"passed": bool,
+     "criteria": [{"name": str, "value": float, "limit": float, "pass": bool, "where": str, ...}],
+     "figures": {"max_yq": float, "n_mv": float, ...}}   # scalar key figures for the plots
+
+The summary never contains timings or paths outside its ``execution`` and ``paths`` entries, so two
+executions of the same campaign give equal summaries once those two are removed (:func:`comparable`).
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import math
+import os
+from pathlib import Path
+
+#: key figure -> (axis label, factor from the SI value in the records to the plotted unit)
+FIGURE_LABELS = {
+    "max_yq": ("max (Y/Q)2m [-]", 1.0),
+    "max_sum_y": ("max |(ΣY)2m| [kN]", 1e-3),
+    "max_q": ("max Q [kN]", 1e-3),
+    "n_mv_max": ("N_MV, worst floor point [-]", 1.0),
+    "n_mv_min": ("N_MV, best floor point [-]", 1.0),
+    "n_mv": ("N_MV [-]", 1.0),
+}
+
+
+SKIP_FIGURES = {"n_mv_min"}
+
+
+def _label(key: str) -> tuple[str, float]:
+    return FIGURE_LABELS.get(key, (key, 1.0))
+
+
+def _num(v):
+    if isinstance(v, bool) or v is None:
+        return None
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+def utilisation(crit: dict) -> float | None:
+    """How much of its limit a criterion uses: ``utilisation`` if given, else |value|/|limit|.
+
+    For a lower limit (``"sense": "min"``) it is limit/value.
+    """
+    u = _num(crit.get("utilisation"))
+    if u is not None:
+        return u
+    value, limit = _num(crit.get("value")), _num(crit.get("limit"))
+    if value is None or limit is None or limit == 0:
+        return None
+    if crit.get("sense") == "min":
+        return None if value == 0 else abs(limit) / abs(value)
+    return abs(value) / abs(limit)
+
+
+def _worse(a: tuple, b: tuple | None) -> bool:
+    """Is candidate ``a`` = (fails, utilisation, order) worse than ``b``?"""
+    if b is None:
+        return True
+    fa, ua, oa = a
+    fb, ub, ob = b
+    if fa != fb:
+        return fa
+    ua = -math.inf if ua is None else ua
+    ub = -math.inf if ub is None else ub
+    if ua != ub:
+        return ua > ub
+    return oa < ob
+
+
+def build_summary(campaign, cases: list[dict], records: dict[str, dict], executor: dict | None = None,
+                  out_dir: str | os.PathLike | None = None) -> dict:
+    """The campaign summary as a plain dict (written to ``summary.json``).
+
+    Parameters
+    ----------
+    campaign : Campaign
+    cases : list of dict
+        All runs of the campaign, in campaign order.
+    records : dict
+        id → run record (``status``, ``error``, ``result``) for every run that was attempted.
+    executor : dict, optional
+        Execution facts (executor, workers, timings), kept under ``execution``.
+    out_dir : path-like, optional
+        Output folder, kept under ``paths``.
+    """
+    runs = []
+    for order, c in enumerate(cases):
+        rec = records.get(c["id"], {"status": "missing", "error": "not run", "result": None})
+        res = rec.get("result") or {}
+        runs.append({
+            "id": c["id"], "order": order, "label": c["label"], "condition": c["condition"],
+            "vehicle": c["vehicle"], "track": c["track"], "s_from": c["s_from"], "s_to": c["s_to"],
+            "speed": c["speed"], "speed_kmh": c["speed_kmh"],
+            "cant_deficiency_target": c.get("cant_deficiency_target"),
+            "friction": c["friction"],
+            "profile": None if c.get("profile") is None else c["profile"]["name"],
+            "load": None if c.get("load") is None else c["load"]["name"],
+            "status": rec["status"], "error": rec.get("error"),
+            "passed": bool(res.get("passed")) if rec["status"] == "ok" else None,
+            "criteria": res.get("criteria", []) if rec["status"] == "ok" else [],
+            "figures": res.get("figures", {}) if rec["status"] == "ok" else {},
+        })
+    conditions = list(dict.fromkeys(r["condition"] for r in runs))
+    criteria = list(dict.fromkeys(cr["name"] for r in runs for cr in r["criteria"]))
+
+    verdicts = []
+    governing = []
+    for name in criteria:
+        worst_all = None
+        worst_all_key = None
+        for cond in conditions:
+            rs = [r for r in runs if r["condition"] == cond]
+            worst = None
+            worst_key = None
+            n_pass = n_fail = n_missing = 0
+            for r in rs:
+                crs = [cr for cr in r["criteria"] if cr["name"] == name]
+                if r["status"] != "ok":
+                    n_missing += 1
+                    continue
+                for cr in crs:
+                    fails = cr.get("pass") is False
+                    key = (fails, utilisation(cr), r["order"])
+                    if _worse(key, worst_key):
+                        worst, worst_key = (r, cr), key
+                    if _worse(key, worst_all_key):
+                        worst_all, worst_all_key = (r, cr), key
+                if crs:
+                    if all(cr.get("pass") is not False for cr in crs):
+                        n_pass += 1
+                    else:
+                        n_fail += 1
+            if n_pass + n_fail + n_missing == 0:
+                continue
+            informative = worst is not None and worst[1].get("pass") is None  # no pass/fail anywhere
+            verdict = "fail" if n_fail else ("incomplete" if n_missing else ("informative" if informative
+                                                                            else "pass"))
+            row = {"criterion": name, "condition": cond, "verdict": verdict, "n_runs": len(rs),
+                   "n_pass": n_pass, "n_fail": n_fail, "n_missing": n_missing}
+            row.update(_governing_fields(worst))
+            verdicts.append(row)
+        if worst_all is not None:
+            r, cr = worst_all
+            governing.append({"criterion": name, "verdict": "fail" if cr.get("pass") is False else (
+                              "pass" if cr.get("pass") else "informative"),
+                              "run": r["id"], "label": r["label"], "condition": r["condition"],
+                              "speed_kmh": r["speed_kmh"],
+                              "cant_deficiency_target": r["cant_deficiency_target"],
+                              **{k: v for k, v in _governing_fields(worst_all).items()
+                                 if k not in ("governing_run", "governing_speed_kmh")}})
+
+    n_ok = sum(1 for r in runs if r["status"] == "ok")
+    n_failed = len(runs) - n_ok
+    any_fail = any(not r["passed"] for r in runs if r["status"] == "ok")
+    summary = {
+        "campaign": {"name": campaign.name, "description": campaign.description,
+                     "standard": campaign.standard, "category": campaign.category,
+                     "ridequal_version": cases[0]["ridequal_version"] if cases else None},
+        "n_runs": len(runs), "n_ok": n_ok, "n_failed": n_failed,
+        "complete": n_failed == 0,
+        "passed": not any_fail,
+        "verdict": "fail" if any_fail else ("incomplete" if n_failed else "pass"),
+        "conditions": conditions,
+        "criteria": criteria,
+        "verdicts": verdicts,
+        "governing": governing,
+        "failed_runs": [{"id": r["id"], "label": r["label"], "error": r["error"]}
+                        for r in runs if r["status"] != "ok"],
+        "runs": runs,
+    }
+    if executor is not None:
+        summary["execution"] = {**executor, "runs": {
+            rid: {"elapsed": rec.get("elapsed"), "worker": rec.get("worker"), "skipped": rec.get("skipped", False)}
+            for rid, rec in records.items()}}
+    if out_dir is not None:
+        out = Path(out_dir).resolve()
+        summary["paths"] = {"out_dir": str(out), "campaign_file": str(campaign.path),
+                            "runs_dir": str(out / "runs"), "report": str(out / "report.html")}
+    return summary
+
+
+def _governing_fields(worst) -> dict:
+    if worst is None:
+        return {"worst_value": None, "limit": None, "unit": "", "utilisation": None, "where": None,
+                "governing_run": None, "governing_speed_kmh": None}
+    r, cr = worst
+    return {"worst_value": _num(cr.get("value")), "limit": _num(cr.get("limit")), "unit": cr.get("unit", ""),
+            "utilisation": utilisation(cr), "where": cr.get("where"),
+            "governing_run": r["id"], "governing_speed_kmh": r["speed_kmh"]}
+
+
+def comparable(summary: dict) -> dict:
+    """The summary without what depends on how and where it ran (``execution``, ``paths``)."""
+    return {k: v for k, v in summary.items() if k not in ("execution", "paths")}
+
+
+VERDICT_COLUMNS = ["criterion", "condition", "verdict", "n_runs", "n_pass", "n_fail", "n_missing",
+                   "worst_value", "limit", "unit", "utilisation", "where", "governing_run", "governing_speed_kmh"]
+
+
+def _csv_text(rows: list[dict], columns: list[str]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for row in rows:
+        w.writerow(["" if row.get(c) is None else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c])
+                    for c in columns])
+    return buf.getvalue()
+
+
+def runs_table(summary: dict) -> tuple[list[dict], list[str]]:
+    """One row per run: inputs, status, key figures and per-criterion pass flags."""
+    figs = list(dict.fromkeys(k for r in summary["runs"] for k in r["figures"]))
+    crits = summary["criteria"]
+    cols = ["id", "condition", "vehicle", "track", "s_from", "s_to", "speed_kmh", "cant_deficiency_target_mm",
+            "friction", "profile", "load", "status", "passed", *figs, *[f"pass:{c}" for c in crits], "error"]
+    rows = []
+    for r in summary["runs"]:
+        row = {k: r.get(k) for k in cols}
+        cd = r.get("cant_deficiency_target")
+        row["cant_deficiency_target_mm"] = None if cd is None else round(cd * 1000.0, 6)
+        for f in figs:
+            row[f] = _num(r["figures"].get(f))
+        for c in crits:
+            v = [cr.get("pass") for cr in r["criteria"] if cr["name"] == c]
+            row[f"pass:{c}"] = None if not v or all(x is None for x in v) else all(x is not False for x in v)
+        rows.append(row)
+    return rows, cols
+
+
+def write_summary(summary: dict, out_dir: str | os.PathLike) -> None:
+    """Write ``summary.json``, ``verdicts.csv``, ``runs.csv`` and ``report.html`` atomically."""
+    from ridequal.batch.executors import write_text_atomic
+    from ridequal.io.jsonout import dumps
+
+    out = Path(out_dir)
+    rows, cols = runs_table(summary)
+    html_text = render_report(summary)
+    write_text_atomic(out / "verdicts.csv", _csv_text(summary["verdicts"], VERDICT_COLUMNS))
+    write_text_atomic(out / "runs.csv", _csv_text(rows, cols))
+    write_text_atomic(out / "report.html", html_text)
+    write_text_atomic(out / "summary.json", dumps(summary, indent=1))
+
+
+# ----------------------------------------------------------------------------------------------- report
+
+
+def figure_pngs(summary: dict) -> list[tuple[str, str]]:
+    """(title, PNG data URI) per key figure: against speed, and against cant deficiency when targeted."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    runs = [r for r in summary["runs"] if r["status"] == "ok"]
+    figs = list(dict.fromkeys(k for r in runs for k, v in r["figures"].items()
+                              if _num(v) is not None and k not in SKIP_FIGURES))
+    out = []
+    for key in figs:
+        for axis in ("speed_kmh", "cant_deficiency_target"):
+            pts = [r for r in runs if _num(r["figures"].get(key)) is not None and r.get(axis) is not None]
+            if len({r[axis] for r in pts}) < 2:  # one value on the axis: nothing to plot against
+                continue
+            fig = Figure(figsize=(6.4, 3.6))
+            ax = fig.add_subplot(1, 1, 1)
+            for cond in summary["conditions"]:
+                cp = sorted((r for r in pts if r["condition"] == cond), key=lambda r: r[axis])
+                if not cp:
+                    continue
+                x = [r[axis] * (1000.0 if axis == "cant_deficiency_target" else 1.0) for r in cp]
+                y = [_num(r["figures"][key]) * _label(key)[1] for r in cp]
+                ax.plot(x, y, "o-", label=cond)
+                bad = [(xx, yy) for xx, yy, r in zip(x, y, cp, strict=True) if not r["passed"]]
+                if bad:
+                    ax.plot([b[0] for b in bad], [b[1] for b in bad], "x", color="red", ms=10)
+            ax.set_xlabel("speed [km/h]" if axis == "speed_kmh" else "target cant deficiency [mm]")
+            ax.set_ylabel(_label(key)[0])
+            ax.grid(True, alpha=0.3)
+            if len(summary["conditions"]) <= 8:
+                ax.legend(fontsize=7)
+            fig.tight_layout()
+            buf = io.BytesIO()
+            fig.savefig(buf, format="png", dpi=100)
+            svg = "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+            title = f"{_label(key)[0]} against " + (
+                "speed" if axis == "speed_kmh" else "cant deficiency")
+            out.append((title, svg))
+    return out
+
+
+_CSS = """body{font-family:sans-serif;margin:1.5em;max-width:80em}table{border-collapse:collapse;margin:.5em 0}
+td,th{border:1px solid #bbb;padding:.2em .5em;font-size:90%;text-align:left}th{background:#eee}
+.pass{background:#d8f0d8}.fail{background:#f6c6c6;font-weight:bold}.incomplete{background:#f3e3b0}
+.informative{background:#eef}
+.big{font-size:140%}.fig{display:inline-block;margin:.5em}code{font-size:90%}"""
+
+
+def _f(v, digits=4) -> str:
+    v = _num(v)
+    return "" if v is None else f"{v:.{digits}g}"
+
+
+def render_report(summary: dict) -> str:
+    """The campaign report: one self-contained HTML page (inline CSS, PNG figures as data URIs, no script).
+
+    The only links are relative ones to the runs' folders (``runs/<id>/report.html``), for navigation.
+    """
+    e = html.escape
+    c = summary["campaign"]
+    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Campaign {e(c['name'])}</title>"
+             f"<style>{_CSS}</style></head><body>"]
+    parts.append(f"<h1>Campaign {e(c['name'])}</h1>")
+    if c.get("description"):
+        parts.append(f"<p>{e(c['description'])}</p>")
+    v = summary["verdict"]
+    parts.append(f"<p class='big {v}'>Verdict: {e(v.upper())}</p>")
+    parts.append(f"<p>Standard <b>{e(c['standard'])}</b>, category <b>{e(c['category'])}</b>; "
+                 f"ridequal {e(str(c.get('ridequal_version')))}. {summary['n_runs']} runs: "
+                 f"{summary['n_ok']} completed, {summary['n_failed']} failed with an error.</p>")
+    # verdict matrix
+    parts.append("<h2>Verdicts per criterion and condition</h2><p>A condition is a vehicle, track section, "
+                 "load case, profile pair and friction; its verdict covers all its speeds. Cells give the "
+                 "worst utilisation (value/limit) and the speed of the governing run.</p><table><tr><th>criterion</th>")
+    parts += [f"<th>{e(cond)}</th>" for cond in summary["conditions"]]
+    parts.append("</tr>")
+    cell = {(r["criterion"], r["condition"]): r for r in summary["verdicts"]}
+    for crit in summary["criteria"]:
+        parts.append(f"<tr><th>{e(crit)}</th>")
+        for cond in summary["conditions"]:
+            r = cell.get((crit, cond))
+            if r is None:
+                parts.append("<td></td>")
+                continue
+            parts.append(f"<td class='{r['verdict']}'>{e(r['verdict'])} {_f(r['utilisation'], 3)}"
+                         f" @ {_f(r['governing_speed_kmh'])} km/h</td>")
+        parts.append("</tr>")
+    parts.append("</table>")
+    # governing runs
+    parts.append("<h2>Governing runs</h2><table><tr><th>criterion</th><th>verdict</th><th>value</th>"
+                 "<th>limit</th><th>unit</th><th>utilisation</th><th>where</th><th>run</th></tr>")
+    for g in summary["governing"]:
+        parts.append(f"<tr class='{g['verdict']}'><td>{e(g['criterion'])}</td><td>{e(g['verdict'])}</td>"
+                     f"<td>{_f(g['worst_value'])}</td><td>{_f(g['limit'])}</td><td>{e(str(g.get('unit') or ''))}</td>"
+                     f"<td>{_f(g['utilisation'], 3)}</td>"
+                     f"<td>{e(str(g.get('where') or ''))}</td>"
+                     f"<td><a href='runs/{e(g['run'])}/report.html'>{e(g['run'])}</a> {e(g['label'])}</td></tr>")
+    parts.append("</table>")
+    if summary["failed_runs"]:
+        parts.append("<h2>Runs that failed with an error</h2><p>They are done again when the campaign is rerun."
+                     "</p><table><tr><th>run</th><th>label</th><th>error</th></tr>")
+        for f in summary["failed_runs"]:
+            parts.append(f"<tr class='incomplete'><td>{e(f['id'])}</td><td>{e(f['label'])}</td>"
+                         f"<td><code>{e(str(f['error']))}</code></td></tr>")
+        parts.append("</table>")
+    # figures
+    try:
+        svgs = figure_pngs(summary)
+    except Exception as exc:  # noqa: BLE001 - the tables are the report; figures are a bonus
+        svgs = []
+        parts.append(f"<p>Figures could not be drawn: {e(str(exc))}</p>")
+    if svgs:
+        parts.append("<h2>Figures</h2><p>Red crosses mark runs that fail a criterion.</p>")
+        for title, svg in svgs:
+            parts.append(f"<div class='fig'><h3>{e(title)}</h3><img alt='{e(title)}' src='{svg}'></div>")
+    # runs
+    rows, cols = runs_table(summary)
+    parts.append("<h2>All runs</h2><table><tr>" + "".join(f"<th>{e(col)}</th>" for col in cols) + "</tr>")
+    for row in rows:
+        cls = "incomplete" if row["status"] != "ok" else ("pass" if row["passed"] else "fail")
+        tds = []
+        for col in cols:
+            val = row.get(col)
+            if col == "id":
+                tds.append(f"<td><a href='runs/{e(val)}/report.html'>{e(val)}</a></td>")
+            elif isinstance(val, float):
+                tds.append(f"<td>{_f(val)}</td>")
+            else:
+                tds.append(f"<td>{e('' if val is None else str(val))}</td>")
+        parts.append(f"<tr class='{cls}'>" + "".join(tds) + "</tr>")
+    parts.append("</table></body></html>")
+    return "\n".join(parts)

@@ -1,0 +1,61 @@
+"""``ridequal check``: evaluate existing run files against a standard, without simulating again."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ridequal.cli.common import (
+    EXIT_CRITERION_FAILED,
+    EXIT_OK,
+    Progress,
+    RidequalCommand,
+    emit_json,
+    json_option,
+    quiet_option,
+)
+
+EPILOG = """\b
+Examples:
+  ridequal check ridequal-out/sample_line-85kmh/run.h5 --standard en14363-2016
+  ridequal check ridequal-out/my_campaign --standard en14363-2005 --category coach --json
+  ridequal check run.h5 --standard en14363-2016 --track line.csv
+
+A folder is searched for run files (*.h5) recursively (hidden folders skipped), e.g. a campaign's output.
+Exit codes: 0 every criterion passes, 3 a criterion fails, 2 bad input."""
+
+
+@click.command("check", cls=RidequalCommand, epilog=EPILOG)
+@click.argument("paths", metavar="RUN.h5|DIR", nargs=-1, required=True,
+                type=click.Path(exists=True, path_type=Path))
+@click.option("--standard", "-s", required=True, help="Safety standard, e.g. en14363-2016.")
+@click.option("--category", "-c", default="coach", show_default=True, help="Vehicle category of the standard.")
+@click.option("--track", "-t", "track_file", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              default=None, help="Track file for the test zones (default: the run file's own track when "
+                                 "it is still there, unchanged).")
+@click.option("--no-comfort", is_flag=True, help="Skip the EN 12299 comfort evaluation.")
+@json_option
+@quiet_option
+def check(paths, standard, category, track_file, no_comfort, as_json, quiet) -> int:
+    """Evaluate the run files RUN.h5 (or every run file under DIR) for running safety (and comfort)."""
+    from ridequal.batch.check import check_files, find_run_files
+
+    files = find_run_files(paths)
+    progress = Progress("check", quiet=quiet or len(files) < 2)
+    result = check_files(files, standard=standard, category=category, track_file=track_file,
+                         comfort=not no_comfort, progress=progress)
+    progress.close()
+    if as_json:
+        emit_json(result)
+    else:
+        for f in result["files"]:
+            verdict = "pass" if f["passed"] else "FAIL"
+            failed = [v["criterion"] + (f" ({v['item']}, {v['where']})" if v.get("where") else "")
+                      for v in f["verdicts"] if v.get("passed") is False]
+            nmv = f.get("comfort", {}).get("n_mv_max")
+            extra = "" if nmv is None else f"  N_MV max {nmv:.2f}"
+            click.echo(f"{verdict:4s}  {f['path']}{extra}" + (f"  failing: {', '.join(failed)}" if failed else ""))
+        click.echo(f"{len(result['files'])} run file(s), {result['n_failed']} failing; standard "
+                   f"{result['standard']}, category {result['category']}")
+    return EXIT_OK if result["passed"] else EXIT_CRITERION_FAILED
