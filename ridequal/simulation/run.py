@@ -113,10 +113,71 @@ def check_inputs(speed: float, friction: float, fs_out: float, dt: float | None)
     return float(dt), int(n_sub)
 
 
+LEAD_IN_MIN = 100.0  # [m] shortest automatic lead-in
+LEAD_IN_MAX = 2000.0  # [m] longest automatic search for straight level track
+
+
+def lead_in_start(track, s_from, lo, x_rear, x_front, speed, fs_out, lead_in="auto"):
+    """Where the integration starts for an evaluated range that starts at ``s_from``.
+
+    The vehicle starts in its straight-track static equilibrium. Started inside a curve, that state is
+    far from the curving equilibrium and the transient can lift wheels or climb flanges; started
+    earlier on the real track, the vehicle reaches ``s_from`` in the state its history gives it —
+    what a measurement on that section would see.
+
+    Parameters
+    ----------
+    track : Track
+    s_from : float
+        Start of the evaluated range of the car-body centre [m].
+    lo : float
+        Smallest admissible car-body position (every wheelset on the track) [m].
+    x_rear, x_front : float
+        Longitudinal positions of the rearmost and foremost bodies [m].
+    speed, fs_out : float
+        [m/s], [Hz]: the start is put on the output grid, a whole number of samples before s_from.
+    lead_in : "auto" or float
+        "auto": at least 100 m, back to where the whole vehicle stands on straight level track (at
+        most 2 000 m, never before the track's start); a number: that many metres (0: none).
+
+    Returns
+    -------
+    (s_start [m], n_skip): the integration start and the number of output samples before s_from.
+    """
+    room = s_from - lo
+    if room <= 1e-9:
+        return float(s_from), 0
+    if lead_in == "auto":
+        ts = np.asarray(track.s, dtype=float)
+        kappa = np.abs(np.asarray(track.curvature, dtype=float))
+        cant = np.abs(np.asarray(track.cant, dtype=float))
+        flat = (kappa < 1e-7) & (cant < 1e-5)
+        # positions s0 where every body (s0 + x_rear .. s0 + x_front) is on straight level track
+        bad = np.convolve(~flat, np.ones(1 + int(math.ceil((x_front - x_rear) / track.step)), dtype=int), "same")
+        cand = np.flatnonzero((bad == 0) & (ts <= s_from - LEAD_IN_MIN) & (ts >= max(lo, s_from - LEAD_IN_MAX)))
+        length = s_from - ts[cand[-1]] if cand.size else min(room, LEAD_IN_MAX)
+        length = max(length, min(LEAD_IN_MIN, room))
+    else:
+        try:
+            length = float(lead_in)
+        except (TypeError, ValueError):
+            raise InputError(f"lead_in must be 'auto' or a length in metres, got {lead_in!r}") from None
+        if not (length >= 0 and math.isfinite(length)):
+            raise InputError(f"lead_in must be ≥ 0 m, got {lead_in!r}")
+    length = min(length, room)
+    n_skip = int(math.floor(length * fs_out / speed + 1e-9))
+    return float(s_from - n_skip * speed / fs_out), n_skip
+
+
 def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_from=None, s_to=None,
             tables=None, creep="she", contact_damping=0.2, grid_step=0.05, fade=10.0, rolling="free",
-            spin="kalker"):
-    """Validate and set up a run; returns a dict with the model, the track grid and the settings."""
+            spin="kalker", lead_in="auto"):
+    """Validate and set up a run; returns a dict with the model, the track grid and the settings.
+
+    The integration starts ``n_skip`` output samples before ``s_from`` (the lead-in, see
+    :func:`lead_in_start`), so that the vehicle enters the evaluated range in the state the track
+    before it left it in, not in the straight-track equilibrium it starts from.
+    """
     dt, n_sub = check_inputs(speed, friction, fs_out, dt)
     if creep not in CREEP_MODELS:
         raise InputError(f"unknown creep model {creep!r}; expected one of {', '.join(CREEP_MODELS)}")
@@ -146,9 +207,11 @@ def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_fro
         raise InputError(f"the car-body centre must run within [{lo:g}, {hi:g}] m of this track (every "
                          f"wheelset on it); got from {s_from:g} to {s_to:g} m", file=where)
     duration = (s_to - s_from) / speed
-    n_out = int(math.floor(duration * fs_out + 1e-9)) + 1
-    if n_out < 2:
+    n_eval = int(math.floor(duration * fs_out + 1e-9)) + 1
+    if n_eval < 2:
         raise InputError(f"the run from {s_from:g} to {s_to:g} m is shorter than two output samples")
+    s_start, n_skip = lead_in_start(track, s_from, lo, x_rear, x_front, speed, fs_out, lead_in)
+    n_out = n_eval + n_skip
     # a stable, accurate explicit step: creep eigenvalue ≈ 2f/(m·V) per wheelset (f per wheel), and the
     # wheelset's vertical contact mode ω = sqrt(2·k_H/m), k_H = 1.5·N0/δ0 per wheel
     lam_creep = 0.0
@@ -176,14 +239,16 @@ def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_fro
                          f"eigenvalue {lam_creep:.0f} 1/s, contact mode {om_hertz:.0f} rad/s); use dt < {need:.2e} s "
                          "or leave dt to be chosen")
     margin = 1.0
-    grid = sample_track(track, s_from + x_rear - margin, s_to + x_front + margin, grid_step, fade=fade,
-                        fade_start=s_from + x_front)
+    grid = sample_track(track, s_start + x_rear - margin, s_to + x_front + margin, grid_step, fade=fade,
+                        fade_start=s_start + x_front)
     settings = dict(speed=float(speed), friction=float(friction), fs_out=float(fs_out), dt=dt,
                     integrator="rk4-fixed", creep_model=creep, spin_creepage=spin, rolling=rolling,
                     contact_damping_ratio=float(contact_damping), track_grid_step=grid_step, irregularity_fade_in=fade,
-                    s_from=s_from, s_to=s_to, gravity=model.gravity, contact_tables=model.table_sources)
+                    s_from=s_from, s_to=s_to, lead_in=lead_in, lead_in_from=s_start,
+                    gravity=model.gravity, contact_tables=model.table_sources)
     return dict(track=track, vehicle=vehicle, assembly=assembly, model=model, grid=grid, dt=dt,
-                n_sub=n_sub, n_out=n_out, s_from=s_from, s_to=s_to, speed=float(speed),
+                n_sub=n_sub, n_out=n_out, n_skip=n_skip, s_from=s_start, s_eval_from=s_from, s_to=s_to,
+                speed=float(speed),
                 friction=float(friction), fs_out=float(fs_out), creep=CREEP_MODELS[creep] | ROLLING[rolling] | SPIN[spin],
                 settings=settings)
 
@@ -298,7 +363,8 @@ def simulate(track, vehicle=None, speed=None, *, friction=0.4, fs_out=500.0, dt=
         Further settings as an explicit object: ``creep`` ("she" or "linear"), ``spin`` ("kalker" or
         "neglected"), ``rolling`` ("free": quasi-static spin balance, or "constant"),
         ``contact_damping`` (damping ratio of the contact mode, 0.2), ``grid_step`` [m] (0.05),
-        ``fade_in`` [m] (10).
+        ``fade_in`` [m] (10), ``lead_in`` ("auto" or metres: the integration starts that far before
+        ``s_from`` and the record starts at ``s_from``; see :func:`lead_in_start`).
     progress : callable, optional
         ``progress(done, total)`` in simulated seconds.
     tables : list, optional
@@ -321,13 +387,19 @@ def simulate(track, vehicle=None, speed=None, *, friction=0.4, fs_out=500.0, dt=
     fade = float(extra.pop("fade_in", 10.0))
     rolling = extra.pop("rolling", "free")
     spin = extra.pop("spin", "kalker")
+    lead_in = extra.pop("lead_in", "auto" if initial is None else 0.0)
     if extra:
         raise InputError(f"unknown settings {', '.join(sorted(extra))}; expected creep, contact_damping, "
-                         "grid_step, fade_in, rolling, spin")
+                         "grid_step, fade_in, rolling, spin, lead_in")
     p = prepare(track, vehicle, speed, friction=friction, fs_out=fs_out, dt=dt, s_from=s_from, s_to=s_to,
-                tables=tables, creep=creep, contact_damping=cdamp, grid_step=gstep, fade=fade, rolling=rolling, spin=spin)
+                tables=tables, creep=creep, contact_damping=cdamp, grid_step=gstep, fade=fade, rolling=rolling,
+                spin=spin, lead_in=lead_in)
     q0, qd0 = (None, None) if initial is None else initial
     o, timing = integrate_prepared(p, q0, qd0, progress)
+    k = p["n_skip"]
+    if k:  # drop the lead-in: the record starts at s_from
+        o = {name: arr[..., k:] for name, arr in o.items()}
+        p = dict(p, n_out=p["n_out"] - k, s_from=p["s_eval_from"])
     run = to_rundata(p, o)
     run.attrs["wall_time"] = timing["wall"]
     return run
