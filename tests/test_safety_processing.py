@@ -184,3 +184,20 @@ def test_jnr_short_event_limit():
 def test_one_dimensional_estimate():
     # mean + k·s with the sample standard deviation: values 1, 2, 3 -> 2 + 3·1 = 5
     assert one_dimensional_estimate([1.0, 2.0, 3.0], 3.0) == pytest.approx(5.0)
+
+
+def test_bandpass_starts_in_steady_state_of_an_offset():
+    # a record that starts inside a curve carries a quasi-static lateral acceleration (here 0.94 m/s²,
+    # g·143 mm/1.5 m); a band-pass that starts from rest would ring through its 0.4 Hz high-pass and
+    # fake a car-body r.m.s. — started in the steady state of the first sample, a constant gives 0
+    from ridequal.safety.processing import bandpass_causal
+
+    fs = 500.0
+    x = np.full((2, 5000), 0.94)
+    y = bandpass_causal(x, fs, 0.4, 10.0)
+    assert np.max(np.abs(y)) < 1e-9
+    # and a sine in the pass band still comes through at (close to) full amplitude after settling
+    t = np.arange(20000) / fs
+    s = 0.94 + 0.3 * np.sin(2 * np.pi * 2.0 * t)
+    ys = bandpass_causal(s, fs, 0.4, 10.0)
+    assert abs(np.max(np.abs(ys[-2500:])) - 0.3) < 0.03

@@ -408,16 +408,24 @@ def bandpass_causal(x, fs, f_low, f_high, order=2, axis=-1):
     References
     ----------
     EN 14363:2016, car-body accelerations band-passed 0.4–10 Hz; instability ΣY band-passed f0 ± 2 Hz.
+    The filter starts in the steady state of the first sample (scipy.signal.sosfilt_zi), so an offset
+    at the start of the record does not ring.
     """
-    from scipy.signal import butter, sosfilt
+    from scipy.signal import butter, sosfilt, sosfilt_zi
 
-    x = np.asarray(x, dtype=float)
+    x = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
     f_low = max(f_low, 1e-6)
     if _check_fs(fs, f_high):
         sos = butter(order, [f_low, f_high], btype="bandpass", fs=fs, output="sos")
     else:
         sos = butter(order, f_low, btype="highpass", fs=fs, output="sos")
-    return sosfilt(sos, x, axis=axis)
+    if x.shape[-1] == 0:
+        return np.moveaxis(x.copy(), -1, axis)
+    # start in the steady state of the first sample: a record that begins with a quasi-static offset
+    # (e.g. ÿ in a curve, about 1 m/s²) would otherwise ring through the 0.4 Hz high-pass for seconds
+    zi = sosfilt_zi(sos).reshape((sos.shape[0],) + (1,) * (x.ndim - 1) + (2,)) * x[..., :1][None, ...]
+    y, _ = sosfilt(sos, x, axis=-1, zi=zi)
+    return np.moveaxis(y, -1, axis)
 
 
 def dominant_frequency(x, fs, f_min=1.0, f_max=15.0):
