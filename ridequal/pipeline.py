@@ -838,8 +838,9 @@ def run_job(track_path=None, vehicle_path=None, speed=None, points_path=None, st
         raise InputError(f"wheelset {wheelset} does not exist; the vehicle has {n_ws}", column="wheelset")
     tr = track_arrays(track)
     out = Path(out_dir) if out_dir is not None else default_out_dir(tr["name"], speed, s_from, s_to)
-    if out.exists() and not out.is_dir():
-        raise InputError("the output folder exists as a file", file=out)
+    from ridequal.io.atomic import check_output_target
+
+    check_output_target(out, folder=True)  # before the simulation, not after it
     job_settings = {"standard": standard, "category": category, "weighting_set": weighting_set,
                     "scale": scale, "points": points_info, "vehicle_file": str(vehicle_path),
                     "report_wheelset": wheelset}
@@ -1046,6 +1047,9 @@ def rebuild_report(run_path, out_path=None, *, standard=None, category=None, tra
     lr = load_run_results(run_path, standard=standard, category=category, track_path=track_path,
                           weighting_set=weighting_set, scale=scale)
     out = Path(out_path) if out_path is not None else Path(run_path).with_name(REPORT_FILE)
+    from ridequal.io.atomic import check_output_target
+
+    check_output_target(out)  # before the evaluation
     if out.exists() and out.is_dir():
         raise InputError("the report path is a folder; expected an .html file name", file=out)
     name = lr.track["name"] if lr.track and lr.track.get("name") != "track" else _track_name(

@@ -490,7 +490,7 @@ SHORT_CASES = {
     "compare": ["compare", "{SHORT}", "{SHORT}", "-o", "{OUT}"],
     "check": ["check", "{SHORT}", "--standard", "en14363-2016"],
 }
-KNOWN_SHORT = {"check": "ridequal/batch/check.py: the error does not name the run file"}
+KNOWN_SHORT: dict[str, str] = {}
 
 
 @pytest.fixture(scope="module")

@@ -77,7 +77,10 @@ def check_file(path, standard: str, category: str = "coach", track_file=None, co
     with open_run_h5(path) as f:
         q0 = np.asarray(f["wheels/Q0"][...], dtype=float) if "Q0" in f["wheels"] else None
     track, track_used = _track_for(run.attrs, track_file, cache)
-    c_res, s_res = evaluate(run, standard=standard, category=category, track=track, q0=q0, comfort=comfort)
+    try:
+        c_res, s_res = evaluate(run, standard=standard, category=category, track=track, q0=q0, comfort=comfort)
+    except InputError as e:
+        raise e.with_file(path) from None
     sview = safety_view(s_res.to_dict(), safety_series(s_res))
     summ = summarise(run, None, sview)
     out = {"path": str(path), "speed": run.speed, "speed_kmh": None if run.speed is None else run.speed * 3.6,
