@@ -56,10 +56,9 @@ def run_pipeline(path):
     import resource
 
     import h5py  # noqa: F401  (imports are not part of the timed work, as for the baseline)
+    import numpy as np
     import scipy.optimize  # noqa: F401
     import scipy.signal  # noqa: F401
-
-    import numpy as np
 
     from ridequal.comfort import evaluate_run_file
     from ridequal.comfort._kernel import sos_square_bins

@@ -3,9 +3,9 @@
 import math
 
 import pytest
-from ridequal.standards import aar_chapter_xi, en_14363_2005, en_14363_2016, fra_49cfr238, gb_t_5599_2019, jnr
 
 from ridequal.safety.evaluate import STANDARDS, _limit_value, resolve_standard
+from ridequal.standards import aar_chapter_xi, en_14363_2005, en_14363_2016, fra_49cfr238, gb_t_5599_2019, jnr
 
 
 def test_every_constant_has_clause_and_confidence():

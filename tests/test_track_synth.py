@@ -11,9 +11,9 @@ deviation).
 
 import numpy as np
 import pytest
-from ridequal.standards import en_13848, erri_b176
 
 from ridequal.cli.main import main
+from ridequal.standards import en_13848, erri_b176
 from ridequal.track.synth import PSD_NAMES, band_variance, spectrum, synthesize
 
 STEP = 0.5
