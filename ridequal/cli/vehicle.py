@@ -141,6 +141,56 @@ _conicity_option = click.option("--conicity", type=float, default=0.2, show_defa
                                 help="Equivalent conicity λ for the creep terms (used with --speed).")
 
 
+@vehicle.command(epilog="\b\nExamples:\n  ridequal vehicle contact\n"
+                 "  ridequal vehicle contact sample_runs/vehicles/coach.toml --json")
+@file_argument
+@click.option("--amplitudes", default="1,2,3,4,5,6", show_default=True,
+              help="Wheelset lateral amplitudes [mm] for the equivalent conicity, comma-separated.")
+@json_option
+def contact(file, amplitudes, as_json):
+    """Wheel–rail contact of each wheelset's profile pair: equivalent conicity per amplitude
+    (EN 15302:2008+A1:2010 Annex B, integration of the nonlinear kinematic equation), onset of the
+    second (flange-root) patch and of flange contact (docs/contact.md). FILE defaults to the bundled coach.
+    """
+    from ridequal.cli.common import parse_float_list
+    from ridequal.simulation.run import contact_tables_for
+
+    amps = parse_float_list(amplitudes, "--amplitudes")
+    if any(not (0.0 < a <= 15.0) for a in amps):
+        raise click.BadParameter("amplitudes must lie in (0, 15] mm", param_hint="--amplitudes")
+    veh = _load(file)
+    asm = veh.assemble()
+    tables = contact_tables_for(veh, asm)
+    pairs = []
+    seen = {}
+    for ws, tab in zip(asm.wheelsets, tables, strict=True):
+        key = id(tab)
+        if key in seen:
+            seen[key]["wheelsets"].append(ws.name)
+            continue
+        p = tab.params
+        entry = {"wheelsets": [ws.name], "wheel": str(p.get("wheel")), "rail": str(p.get("rail")),
+                 "gauge": p.get("gauge"), "back_to_back": p.get("back_to_back"), "r0": p.get("r0"),
+                 "inclination": p.get("inclination"),
+                 "conicity_method": "EN 15302 Annex B (nonlinear kinematic equation)",
+                 "conicity": {f"{a:g}mm": float(c) for a, c in
+                              zip(amps, tab.conicity([a * 1e-3 for a in amps]), strict=True)},
+                 "second_patch_onset": float(tab.jump_onset()), "flange_onset": float(tab.flange_onset())}
+        seen[key] = entry
+        pairs.append(entry)
+    if as_json:
+        emit_json({"vehicle": veh.name, "profile_pairs": pairs})
+        return EXIT_OK
+    for e in pairs:
+        click.echo(f"{', '.join(e['wheelsets'])}: {e['wheel']} on {e['rail']}, gauge {e['gauge']:.3f} m, "
+                   f"back-to-back {e['back_to_back']:.3f} m, r0 {e['r0']:.3f} m, inclination 1:{1 / e['inclination']:.0f}")
+        click.echo("  equivalent conicity (EN 15302 Annex B): "
+                   + ", ".join(f"{k} {v:.3f}" for k, v in e["conicity"].items()))
+        click.echo(f"  contact jumps to the flange-root patch at |y| = {1e3 * e['second_patch_onset']:.1f} mm; "
+                   f"flange contact from {1e3 * e['flange_onset']:.1f} mm")
+    return EXIT_OK
+
+
 @vehicle.command(epilog="\b\nExamples:\n  ridequal vehicle modes\n"
                  "  ridequal vehicle modes sample_runs/vehicles/coach.toml --speed 100 --json")
 @file_argument

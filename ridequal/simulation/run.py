@@ -53,7 +53,7 @@ def _load_vehicle(vehicle):
     return vehicle
 
 
-def _contact_tables(vehicle, assembly):
+def contact_tables_for(vehicle, assembly):
     """One contact table per wheelset: the vehicle may supply them (``contact_tables()``), otherwise
     they are computed from each wheelset's wheel/rail profiles by :func:`ridequal.contact.contact_table`."""
     fn = getattr(vehicle, "contact_tables", None)
@@ -189,7 +189,7 @@ def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_fro
     vehicle = _load_vehicle(vehicle)
     assembly = vehicle.assemble() if hasattr(vehicle, "assemble") else vehicle
     if tables is None:
-        tables = _contact_tables(vehicle, assembly)
+        tables = contact_tables_for(vehicle, assembly)
     model = build_model(assembly, list(tables) if isinstance(tables, (list, tuple)) else [tables])
     static_contact(model, contact_damping, CREEP_MODELS[creep] | ROLLING[rolling] | SPIN[spin], float(friction))
     ts = np.asarray(track.s, dtype=float)

@@ -41,12 +41,12 @@ from ridequal.simulation.model import (
 
 
 def _assembly_and_tables(vehicle, tables):
-    from ridequal.simulation.run import _contact_tables, _load_vehicle
+    from ridequal.simulation.run import _load_vehicle, contact_tables_for
 
     vehicle = _load_vehicle(vehicle)
     assembly = vehicle.assemble() if hasattr(vehicle, "assemble") else vehicle
     if tables is None:
-        tables = _contact_tables(vehicle, assembly)
+        tables = contact_tables_for(vehicle, assembly)
     if not isinstance(tables, (list, tuple)):
         tables = [tables]
     return vehicle, assembly, [contact_arrays_from_table(t) for t in tables]
