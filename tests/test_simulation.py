@@ -203,3 +203,16 @@ def test_run_file_layout_and_settings(tmp_path):
         assert f["wheels/lift"].shape == (8, run.n)
         assert f["wheelsets/yaw"].shape == (4, run.n)
         assert f["track/curvature"].shape == (run.n,)
+
+
+def test_contact_table_identity_is_the_same_built_or_cached():
+    # found on a fresh machine: the run file's settings named the table's parameters in build order
+    # the first time and in cache order the second, so two identical runs differed
+    from ridequal.contact import contact_table
+    from ridequal.simulation.model import contact_arrays_from_table
+
+    built = contact_arrays_from_table(contact_table(cache=False))
+    cached = contact_arrays_from_table(contact_table())
+    assert built.source == cached.source
+    np.testing.assert_array_equal(built.data, cached.data)
+    np.testing.assert_array_equal(built.h, cached.h)

@@ -169,7 +169,14 @@ def contact_arrays_from_table(table, shear_modulus: float | None = None) -> Cont
         raise ModelError("contact table: the tread patch must be in contact at u = 0 with h(0) = 0")
     src = dict(getattr(table, "params", {}) or {})
     return ContactArrays(u0=float(u[0]), du=du, h=np.ascontiguousarray(h), data=np.ascontiguousarray(data),
-                         r0=float(table.r0), source=str(src) if src else "contact table")
+                         r0=float(table.r0), source=_canonical(src) if src else "contact table")
+
+
+def _canonical(params: dict) -> str:
+    """The table's parameters as sorted JSON: the same text whether the table was built or cached."""
+    import json
+
+    return json.dumps(params, sort_keys=True, default=str)
 
 
 # ---------------------------------------------------------------------------------------------------
