@@ -65,7 +65,8 @@ def vehicle_for_case(case: dict):
     return veh, apply_conditions(veh, case)
 
 
-def _num(v):
+def finite_or_none(v):
+    """``float(v)`` when it is a finite number (not a bool), else None."""
     if isinstance(v, bool) or v is None:
         return None
     try:
@@ -85,22 +86,22 @@ def result_from_job(summary: dict) -> dict:
     """
     criteria = []
     for v in summary.get("verdicts") or []:
-        criteria.append({"name": str(v.get("criterion")), "value": _num(v.get("value")),
-                         "limit": _num(v.get("limit")), "pass": v.get("passed"),
+        criteria.append({"name": str(v.get("criterion")), "value": finite_or_none(v.get("value")),
+                         "limit": finite_or_none(v.get("limit")), "pass": v.get("passed"),
                          "where": v.get("where"), "unit": v.get("unit", ""),
                          "n_entries": v.get("n_rows"), "n_failed": v.get("n_failed")})
     figures = {}
     saf = summary.get("safety") or {}
     for key in ("max_yq", "max_sum_y", "max_q"):
         entry = saf.get(key)
-        if isinstance(entry, dict) and _num(entry.get("value")) is not None:
-            figures[key] = _num(entry["value"])
+        if isinstance(entry, dict) and finite_or_none(entry.get("value")) is not None:
+            figures[key] = finite_or_none(entry["value"])
             if key == "max_sum_y":
                 figures[key] = abs(figures[key])
     com = summary.get("comfort") or {}
     for key in ("n_mv_max", "n_mv_min"):
-        if _num(com.get(key)) is not None:
-            figures[key] = _num(com[key])
+        if finite_or_none(com.get(key)) is not None:
+            figures[key] = finite_or_none(com[key])
     passed = summary.get("passed")
     if passed is None:
         passed = all(c["pass"] is not False for c in criteria)

@@ -27,6 +27,8 @@ import math
 import os
 from pathlib import Path
 
+from ridequal.batch.case import finite_or_none
+
 #: key figure -> (axis label, factor from the SI value in the records to the plotted unit)
 FIGURE_LABELS = {
     "max_yq": ("max (Y/Q)2m [-]", 1.0),
@@ -45,25 +47,15 @@ def _label(key: str) -> tuple[str, float]:
     return FIGURE_LABELS.get(key, (key, 1.0))
 
 
-def _num(v):
-    if isinstance(v, bool) or v is None:
-        return None
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return None
-    return f if math.isfinite(f) else None
-
-
 def utilisation(crit: dict) -> float | None:
     """How much of its limit a criterion uses: ``utilisation`` if given, else |value|/|limit|.
 
     For a lower limit (``"sense": "min"``) it is limit/value.
     """
-    u = _num(crit.get("utilisation"))
+    u = finite_or_none(crit.get("utilisation"))
     if u is not None:
         return u
-    value, limit = _num(crit.get("value")), _num(crit.get("limit"))
+    value, limit = finite_or_none(crit.get("value")), finite_or_none(crit.get("limit"))
     if value is None or limit is None or limit == 0:
         return None
     if crit.get("sense") == "min":
@@ -203,7 +195,7 @@ def _governing_fields(worst) -> dict:
         return {"worst_value": None, "limit": None, "unit": "", "utilisation": None, "where": None,
                 "governing_run": None, "governing_speed_kmh": None}
     r, cr = worst
-    return {"worst_value": _num(cr.get("value")), "limit": _num(cr.get("limit")), "unit": cr.get("unit", ""),
+    return {"worst_value": finite_or_none(cr.get("value")), "limit": finite_or_none(cr.get("limit")), "unit": cr.get("unit", ""),
             "utilisation": utilisation(cr), "where": cr.get("where"),
             "governing_run": r["id"], "governing_speed_kmh": r["speed_kmh"]}
 
@@ -239,7 +231,7 @@ def runs_table(summary: dict) -> tuple[list[dict], list[str]]:
         cd = r.get("cant_deficiency_target")
         row["cant_deficiency_target_mm"] = None if cd is None else round(cd * 1000.0, 6)
         for f in figs:
-            row[f] = _num(r["figures"].get(f))
+            row[f] = finite_or_none(r["figures"].get(f))
         for c in crits:
             v = [cr.get("pass") for cr in r["criteria"] if cr["name"] == c]
             row[f"pass:{c}"] = None if not v or all(x is None for x in v) else all(x is not False for x in v)
@@ -273,11 +265,11 @@ def figure_pngs(summary: dict) -> list[tuple[str, str]]:
 
     runs = [r for r in summary["runs"] if r["status"] == "ok"]
     figs = list(dict.fromkeys(k for r in runs for k, v in r["figures"].items()
-                              if _num(v) is not None and k not in SKIP_FIGURES))
+                              if finite_or_none(v) is not None and k not in SKIP_FIGURES))
     out = []
     for key in figs:
         for axis in ("speed_kmh", "cant_deficiency_target"):
-            pts = [r for r in runs if _num(r["figures"].get(key)) is not None and r.get(axis) is not None]
+            pts = [r for r in runs if finite_or_none(r["figures"].get(key)) is not None and r.get(axis) is not None]
             if len({r[axis] for r in pts}) < 2:  # one value on the axis: nothing to plot against
                 continue
             fig = Figure(figsize=(6.4, 3.6))
@@ -287,7 +279,7 @@ def figure_pngs(summary: dict) -> list[tuple[str, str]]:
                 if not cp:
                     continue
                 x = [r[axis] * (1000.0 if axis == "cant_deficiency_target" else 1.0) for r in cp]
-                y = [_num(r["figures"][key]) * _label(key)[1] for r in cp]
+                y = [finite_or_none(r["figures"][key]) * _label(key)[1] for r in cp]
                 ax.plot(x, y, "o-", label=cond)
                 bad = [(xx, yy) for xx, yy, r in zip(x, y, cp, strict=True) if not r["passed"]]
                 if bad:
@@ -315,7 +307,7 @@ td,th{border:1px solid #bbb;padding:.2em .5em;font-size:90%;text-align:left}th{b
 
 
 def _f(v, digits=4) -> str:
-    v = _num(v)
+    v = finite_or_none(v)
     return "" if v is None else f"{v:.{digits}g}"
 
 
