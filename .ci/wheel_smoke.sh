@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run the installed wheel's CLI, from outside the checkout, on every bundled sample it offers.
+# Run the installed wheel's CLI, from outside the checkout, on the bundled samples.
 # Usage: wheel_smoke.sh RIDEQUAL PYTHON ARTIFACT_DIR
 set -euo pipefail
 RQ="$1"; PY="$2"; ART="$3"
@@ -8,10 +8,10 @@ RQ="$1"; PY="$2"; ART="$3"
 # every bundled data file loads from the installed wheel (importlib.resources only)
 "$PY" - <<'PY'
 import importlib.resources as r
+import tomllib
 n = 0
 for pkg in ("ridequal.filters", "ridequal.standards", "ridequal.sample_runs"):
-    root = r.files(pkg)
-    stack = [root]
+    stack = [r.files(pkg)]
     while stack:
         d = stack.pop()
         for e in d.iterdir():
@@ -21,10 +21,30 @@ for pkg in ("ridequal.filters", "ridequal.standards", "ridequal.sample_runs"):
                 data = e.read_bytes()
                 assert data, e
                 if e.name.endswith(".toml"):
-                    import tomllib
                     tomllib.loads(data.decode("utf-8"))
                 n += 1
 print(f"bundled data files loaded from the wheel: {n}")
-assert n > 0
+assert n >= 10, n
+from ridequal.track import read_track, sample_line_path
+from ridequal.vehicle import default_vehicle_path, load_vehicle
+t = read_track(sample_line_path())
+v = load_vehicle(default_vehicle_path())
+print(f"sample line {t.length:.0f} m, {len(t.curves())} curves; vehicle {v.name!r}")
 PY
-if [ -f "$ART/../.ci/smoke_commands.sh" ]; then :; fi
+"$RQ" comfort --sample --json > comfort.json
+"$RQ" track info "$("$PY" -c 'from ridequal.track import sample_line_path; print(sample_line_path())')" --speed 85 --json > track.json
+"$RQ" vehicle modes --json > modes.json
+"$RQ" run --from 1000 --to 1400 --out smoke-run --quiet --json > run.json
+"$RQ" safety smoke-run/run.h5 --json > safety.json
+"$RQ" comfort smoke-run/run.h5 --json > comfort_run.json
+"$PY" - <<'PY'
+import json
+for f in ("comfort.json", "track.json", "modes.json", "run.json", "safety.json", "comfort_run.json"):
+    d = json.load(open(f))
+    assert isinstance(d, dict) and d, f
+run = json.load(open("run.json"))
+assert json.load(open("safety.json"))["criteria"], "no safety criteria"
+assert len(json.load(open("comfort_run.json"))["points"]) == 15
+print("wheel smoke: comfort, track info, vehicle modes, run, safety and comfort of the run all answered")
+PY
+cp run.json "$ART/smoke_run.json"

@@ -125,3 +125,18 @@ def test_atomic_file_gets_the_umask_mode_not_0600(tmp_path):
     finally:
         os.umask(old)
     assert (tmp_path / "r.txt").stat().st_mode & 0o777 == 0o644
+
+
+def test_cli_works_in_a_bare_interpreter():
+    # found by CI on the installed wheel: ``import importlib`` alone does not provide importlib.util
+    # when nothing else imported it first. -S skips site (and so the editable install's import hook,
+    # which imports importlib.util itself); the checkout and site-packages go on sys.path by hand.
+    import sysconfig
+
+    repo = str(Path(__file__).resolve().parents[1])
+    purelib = sysconfig.get_paths()["purelib"]
+    code = (f"import sys; sys.path[:0] = [{repo!r}, {purelib!r}]; "
+            "from ridequal.cli.main import main; sys.exit(main(['--help']))")
+    out = subprocess.run([sys.executable, "-S", "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "Commands" in out.stdout and "comfort" in out.stdout

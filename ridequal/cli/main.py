@@ -9,6 +9,7 @@ exits 1 (``--debug`` shows the traceback).
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import os
 import sys
 
