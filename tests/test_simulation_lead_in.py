@@ -62,3 +62,22 @@ def test_lead_in_start_rules():
     s0, k = lead_in_start(tr, 50.0, 11.0, -10.78, 10.78, 25.0, 500.0, 500.0)
     assert s0 >= 11.0 - 1e-9
     assert lead_in_start(tr, 11.0, 11.0, -10.78, 10.78, 25.0, 500.0, "auto") == (11.0, 0)
+
+
+def test_a_wheelset_following_a_large_alignment_is_not_derailing():
+    # found with a synthetic FRA class 4 line: the derailment check compared the wheelset's position
+    # with the centreline instead of with its rails. Here both rails swing ±30 mm over 400 m (gauge
+    # unchanged): the wheelset follows them, far beyond the ±20 mm contact table from the centreline,
+    # and stays within a few mm of its rails (quasi-static following of a 400 m wavelength)
+    from ridequal.track import Track
+
+    s = np.arange(0.0, 600.0 + 0.25, 0.5)
+    lat = 0.030 * np.sin(2 * np.pi * s / 400.0)
+    tr = Track.from_arrays(s, lat_left=lat, lat_right=lat)
+    run = simulate(tr, None, 85 / 3.6)
+    x_ws = run.wheel_x_offset[::2]
+    rail = np.array([np.interp(run.s + x, s, lat) for x in x_ws])
+    assert np.max(np.abs(run.wheelset_y)) > 0.025
+    settled = run.s > run.s[0] + 60.0  # after the 10 m irregularity fade-in and its transient
+    assert np.max(np.abs(run.wheelset_y - rail)[:, settled]) < 0.005
+    assert run.attrs["lift_samples"] == 0

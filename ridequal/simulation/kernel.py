@@ -515,7 +515,11 @@ def integrate(q, qd, step0, nsteps, dt, s_start, V, g, mu, creep_model,
         if bad:
             return 1
         for w in range(nw):
-            if abs(q[bd[ws_body[w], D_Y]]) > -tab_u0[ws_tab[w]]:
+            # the table is over the wheel's displacement relative to its own rail, not to the centreline:
+            # a wheelset following a large alignment irregularity is not derailing
+            yw = q[bd[ws_body[w], D_Y]]
+            ulim = -tab_u0[ws_tab[w]]
+            if abs(yw - irr_a[w, 2]) > ulim or abs(yw - irr_a[w, 3]) > ulim:
                 return 3
     return 0
 

@@ -291,9 +291,11 @@ def integrate_prepared(p, q0=None, qd0=None, progress=None, chunk_seconds=2.0):
                 ws = [int(model.bd[b, 1]) for b in model.ws_body]
                 w = int(np.argmax([abs(q[i]) for i in ws]))
                 lim = -float(model.tab_u0[model.ws_tab[w]])
-                raise SimulationError(f"{model.ws_names[w]} left the tabulated contact range (|y| = "
-                                      f"{1e3 * abs(q[ws[w]]):.1f} mm > {1e3 * lim:.0f} mm) before s = {s_bad:.1f} m: "
-                                      "flange climbing / derailment")
+                raise SimulationError(f"a wheelset left the tabulated contact range (more than {1e3 * lim:.0f} mm "
+                                      f"from its rail; {model.ws_names[w]} is {1e3 * q[ws[w]]:+.1f} mm from the "
+                                      f"centreline) before s = {s_bad:.1f} m: flange climbing / derailment, or a "
+                                      "wheelset pinched by a gauge narrower than its flange clearance (the rails "
+                                      "are rigid)")
             what = ""
             bad = [i for i in range(n) if not (abs(q[i]) < 1e3 and abs(qd[i]) < 1e6)]
             if bad:
