@@ -17,10 +17,17 @@ from ridequal.cli.common import (
 
 @click.command("stability", cls=RidequalCommand,
                epilog="Example: ridequal vehicle stability coach.toml --conicity 0.1,0.2,0.3\n\n"
+                      "Example: ridequal vehicle stability --geometry flat   (the physics of 'vehicle modes')"
+                      "\n\n"
                       "Example: ridequal vehicle stability --nonlinear --json   (the bundled coach)")
 @click.argument("file", required=False, metavar="[FILE]")
 @click.option("--conicity", default="0.2", show_default=True,
-              help="Equivalent conicity λ (EN 15302) of the linear analysis; a comma-separated list is allowed.")
+              help="Equivalent conicity λ (EN 15302) of the linear analysis; a comma-separated list is "
+                   "allowed.")
+@click.option("--geometry", type=click.Choice(["table", "cone", "flat"]), default="table", show_default=True,
+              help="Contact geometry of the equivalent cone: the profile pair's contact angle at u = 0 "
+                   "(table), a true cone with contact angle atan λ (cone), or contact angle 0 without "
+                   "wheelset roll, the physics of 'ridequal vehicle modes' (flat). See docs/simulation.md.")
 @click.option("--v-max", "v_max", type=float, default=500.0, show_default=True,
               help="Highest speed searched [km/h].")
 @click.option("--nonlinear", is_flag=True,
@@ -29,11 +36,12 @@ from ridequal.cli.common import (
 @click.option("--friction", type=float, default=0.4, show_default=True, help="μ of the nonlinear runs.")
 @quiet_option
 @json_option
-def stability(file, conicity, v_max, nonlinear, friction, quiet, as_json):
+def stability(file, conicity, geometry, v_max, nonlinear, friction, quiet, as_json):
     """Critical speed of the vehicle in FILE (TOML; default the bundled coach).
 
     Linear: the lowest speed at which an oscillatory eigenvalue of the simulator's equations,
-    linearised at an equivalent cone of conicity λ with linear creep, becomes unstable. Nonlinear
+    linearised at an equivalent cone of conicity λ with linear creep (rolling radii r0 ± λu, all
+    other contact constants of the profile pair at u = 0), becomes unstable. Nonlinear
     (--nonlinear): bisection over runs on an ideal straight track started from a 6 mm lateral
     offset, with the real contact tables and saturated creep.
     """
@@ -53,8 +61,8 @@ def stability(file, conicity, v_max, nonlinear, friction, quiet, as_json):
     info(f"vehicle: {veh.name}", quiet=quiet)
     linear = []
     for lam in lams:
-        r = linear_critical_speed(veh, lam, v_min=1.0, v_max=v_max / 3.6)
-        linear.append({"conicity": lam, "critical_speed": r["speed"],
+        r = linear_critical_speed(veh, lam, v_min=1.0, v_max=v_max / 3.6, geometry=geometry)
+        linear.append({"conicity": lam, "geometry": geometry, "critical_speed": r["speed"],
                        "critical_speed_kmh": None if r["speed"] is None else 3.6 * r["speed"],
                        "frequency": r["frequency"]})
     out = {"vehicle": veh.name, "file": str(veh.path) if getattr(veh, "path", None) else None,
@@ -73,7 +81,8 @@ def stability(file, conicity, v_max, nonlinear, friction, quiet, as_json):
         if row["critical_speed"] is None:
             click.echo(f"λ = {row['conicity']:.3f}: linearly stable up to {v_max:g} km/h")
         else:
-            click.echo(f"λ = {row['conicity']:.3f}: linear critical speed {row['critical_speed_kmh']:.1f} km/h "
+            click.echo(f"λ = {row['conicity']:.3f}: linear critical speed "
+                       f"{row['critical_speed_kmh']:.1f} km/h "
                        f"({row['critical_speed']:.2f} m/s), hunting frequency {row['frequency']:.2f} Hz")
     if nonlinear:
         nl = out["nonlinear"]

@@ -3,8 +3,10 @@
 Linear analysis
     The simulator's own right-hand side is linearised numerically (central differences) about the
     static equilibrium on straight track, with every wheelset's contact replaced by an equivalent
-    cone of the chosen conicity λ (Hertz and Kalker constants of the real table at u = 0) and linear
-    creep without saturation (spin neglected). The state matrix
+    cone of the chosen conicity λ (rolling radii r0 ± λu; Hertz and Kalker constants, contact arm,
+    contact angle and rise of the real table at u = 0: ``geometry="table"``, see
+    :func:`equivalent_cone`) and linear creep without saturation (spin neglected: the cone carries
+    no c23 term; the free-rolling spin balance has no effect on these symmetric motions). The state matrix
     ``A = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]`` is then searched over the speed: the linear critical speed is
     the lowest speed at which an oscillatory eigenvalue (|Im| > 0.5 rad/s) reaches a zero real part.
     Doing it with the simulator's own equations means the eigenvalues and the time-domain runs
@@ -71,8 +73,8 @@ def state_matrix(model, speed: float, eps: float = 1e-7) -> np.ndarray:
         for sgn in (1.0, -1.0):
             x = np.zeros(2 * n)
             x[j] = sgn * eps
-            kernel.eval_rhs(x[:n].copy(), x[n:].copy(), 0.5, float(speed), model.gravity, 0.4, 0, qdd=qdd, Qw=Qw,
-                            Yw=Yw, Nw=Nw, **args)
+            kernel.eval_rhs(x[:n].copy(), x[n:].copy(), 0.5, float(speed), model.gravity, 0.4, 0, qdd=qdd,
+                            Qw=Qw, Yw=Yw, Nw=Nw, **args)
             cols.append(qdd.copy())
         A[n:, j] = (cols[0] - cols[1]) / (2 * eps)
     return A
@@ -87,8 +89,58 @@ def _max_real(model, speed, min_imag=0.5):
     return float(osc.real[k]), float(abs(osc.imag[k]) / (2 * math.pi))
 
 
+#: contact geometry of the equivalent cone in the linear analysis (see :func:`equivalent_cone`)
+GEOMETRIES = ("table", "cone", "flat")
+
+
+def equivalent_cone(arrays: ContactArrays, conicity: float, geometry: str = "table") -> ContactArrays:
+    """The contact of one wheelset for the linear analysis: rolling radii r0 ± λu with the table's
+    Hertz and Kalker constants and contact-point arm at u = 0, and a contact geometry of
+
+    * ``"table"`` (default): the contact angle γ0 and the rise slope dh/du of the real profile pair
+      at u = 0 (S1002/UIC60 1:40: γ0 = 0.024 rad), only the rolling-radius difference replaced by
+      λ. For a table that is itself a cone this is the same as "cone";
+    * ``"cone"``: a true cone, contact angle γ = atan λ and rise h = ±λu (the wheelset rolls by
+      λy/b0). The normal forces lean by ±γ, so the load transfer that balances the roll moment of
+      the lateral creep force t at rail level adds a lateral component: the lateral creep force on
+      the yaw angle becomes 2·f22·cos γ/(cos γ − (r0/b0)·sin γ) instead of 2·f22 (×1.15 at
+      λ = 0.2), which raises the bundled coach's critical speed by 8 % (285 against 264 km/h);
+    * ``"flat"``: γ = 0 and no rise (no wheelset roll with y): the wheel–rail terms of
+      ``ridequal.vehicle.analysis`` (reference vehicle.md §4).
+
+    Spin creep is absent in all three (the cone carries no c23 term).
+
+    Parameters
+    ----------
+    arrays : ContactArrays
+        The wheelset's contact table (resampled).
+    conicity : float
+        Equivalent conicity λ [-].
+    geometry : {"table", "cone", "flat"}
+    """
+    if geometry not in GEOMETRIES:
+        raise InputError(f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}")
+    cone = arrays.equivalent_cone(conicity)
+    if geometry == "cone":
+        return cone
+    if geometry == "flat":
+        cone.data[2] = 0.0
+        cone.h[:] = 0.0
+        return cone
+    i = int(round(-arrays.u0 / arrays.du))
+    g0 = 0.5 * (arrays.data[2, 0, 0, i] + arrays.data[2, 1, 0, i])
+    slope = 0.5 * (arrays.h[0, i + 1] - arrays.h[0, i - 1] - arrays.h[1, i + 1] + arrays.h[1, i - 1]) / (
+        2.0 * arrays.du)
+    u = cone.u0 + cone.du * np.arange(cone.n)
+    cone.data[2] = g0
+    cone.h[0] = slope * u
+    cone.h[1] = -slope * u
+    return cone
+
+
 def linear_critical_speed(vehicle=None, conicity: float = 0.2, *, tables=None, v_min: float = 1.0,
-                          v_max: float = 150.0, n_scan: int = 60, rtol: float = 1e-4) -> dict:
+                          v_max: float = 150.0, n_scan: int = 60, rtol: float = 1e-4,
+                          geometry: str = "table") -> dict:
     """Linear critical speed from the eigenvalues at an equivalent conicity.
 
     Parameters
@@ -101,6 +153,10 @@ def linear_critical_speed(vehicle=None, conicity: float = 0.2, *, tables=None, v
         Contact tables per wheelset supplying Hertz and Kalker constants (default from the profiles).
     v_min, v_max : float
         Speed range searched [m/s].
+    geometry : {"table", "cone", "flat"}
+        Contact geometry of the equivalent cone (:func:`equivalent_cone`): "table" (the profile
+        pair's contact angle and rise at u = 0, default), "cone" (a true cone, γ = atan λ) or "flat"
+        (γ = 0, no wheelset roll: the same physics as ``ridequal.vehicle.analysis.modes``).
 
     Returns
     -------
@@ -110,8 +166,10 @@ def linear_critical_speed(vehicle=None, conicity: float = 0.2, *, tables=None, v
     """
     if not (0.0 < conicity < 1.0):
         raise InputError(f"conicity must lie in (0, 1), got {conicity}")
+    if geometry not in GEOMETRIES:
+        raise InputError(f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}")
     _v, assembly, arrs = _assembly_and_tables(vehicle, tables)
-    cones = [a.equivalent_cone(conicity) for a in arrs]
+    cones = [equivalent_cone(a, conicity, geometry) for a in arrs]
     model = build_model(assembly, cones)
     static_contact(model, creep_model=0)
     speeds = np.linspace(v_min, v_max, n_scan)
@@ -136,8 +194,8 @@ def linear_critical_speed(vehicle=None, conicity: float = 0.2, *, tables=None, v
             break
     return dict(speed=None if crit is None else float(crit[0]),
                 frequency=None if crit is None else float(crit[1]), conicity=float(conicity),
-                v_min=float(v_min), v_max=float(v_max), scan_speed=speeds[: len(reals)].tolist(),
-                scan_max_real=reals)
+                geometry=geometry, v_min=float(v_min), v_max=float(v_max),
+                scan_speed=speeds[: len(reals)].tolist(), scan_max_real=reals)
 
 
 def _run_amplitude(model_inputs, speed, length, y0, friction, dt, settings=None):
@@ -233,5 +291,5 @@ def restrained_wheelset_critical_speed(m, I, ky, kpsi, f, b, r0, conicity) -> fl
     return math.sqrt((r0 * b / conicity) * Qk / P / den)
 
 
-__all__ = ["linear_critical_speed", "nonlinear_critical_speed", "state_matrix", "klingel_wavelength",
-           "restrained_wheelset_critical_speed", "ContactArrays"]
+__all__ = ["linear_critical_speed", "equivalent_cone", "GEOMETRIES", "nonlinear_critical_speed",
+           "state_matrix", "klingel_wavelength", "restrained_wheelset_critical_speed", "ContactArrays"]

@@ -12,6 +12,11 @@ rolling radius, V the speed, u_y the lateral track input) this gives, on the whe
     y:    −2 f22·(ẏ / V − ψ) − k_grav·(y − u_y)
     yaw:  −2 f11·b0·(b0·ψ̇ / V + λ·(y − u_y) / r0)
 
+No contact angle, no wheelset roll with y, no spin creep, no gyroscopic terms: these are the terms of
+``ridequal.simulation.stability.linear_critical_speed(..., geometry="flat")``, and with the same f11, f22
+the two independent linearisations give the bundled coach's critical speed within 0.2 %
+(tests/test_stability_consistency.py; docs/vehicle.md "Cross-check with the simulator's linearisation").
+
 References
 ----------
 .. [1] J. J. Kalker, "On the rolling contact of two elastic bodies in the presence of dry friction",
