@@ -41,8 +41,6 @@ import numpy as np
 from ridequal._version import __version__
 from ridequal.errors import InputError
 
-#: Speed used when none is given [m/s]: 85 km/h, the speed of the seed paper 001's run on the sample line.
-DEFAULT_SPEED = 85.0 / 3.6
 RUN_FILE = "run.h5"
 REPORT_FILE = "report.html"
 STALE_NO_LOCK_AGE = 3600.0  # [s] a staging dir without lock file older than this is stale
@@ -423,7 +421,7 @@ def safety_view(safety: dict, series: dict | None = None) -> dict:
         limit, unit, passed (None when informative), s, statistic), ``events``, ``yq_limit``,
         ``q_limit`` [N], ``sum_y_limits`` [N], ``yq_2m`` ``{wheel: (s, v)}``, ``sum_y_2m``
         ``{wheelset number: (s, v)}``, ``max_yq`` ``{value, wheel, s, limit}``, ``max_sum_y``
-        ``{value, wheelset, s, limit}``, ``max_q`` ``{value, wheel, s, limit}``, ``notes``.
+        ``{value (= |(ΣY)2m| [N]), signed_value (+ = left), wheelset, s, limit}``, ``max_q`` ``{value, wheel, s, limit}``, ``notes``.
     """
     rows = []
     for c in safety.get("criteria", []):
@@ -468,7 +466,8 @@ def safety_view(safety: dict, series: dict | None = None) -> dict:
                 if best is None or abs(v[j]) > abs(best[0]):
                     best = (float(v[j]), k, float(g[j]))
         if best:
-            max_sum_y = {"value": best[0], "wheelset": str(best[1]), "s": best[2],
+            # value as the statistic says, |(ΣY)2m| (comparable with the limit); the sign (+ = left) apart
+            max_sum_y = {"value": abs(best[0]), "signed_value": best[0], "wheelset": str(best[1]), "s": best[2],
                          "limit": sy_lims.get(str(best[1])), "statistic": "maximum of |(ΣY)2m|"}
     qrows = [r for r in rows if _is(r["criterion"], "q") and r["value"] is not None]
     if qrows:
@@ -725,7 +724,15 @@ def evaluate(run, *, standard: str = "en14363-2016", category: str = "coach", tr
         from ridequal.comfort import evaluate_comfort, from_run
 
         t = time.perf_counter()
-        comfort = evaluate_comfort(from_run(run), weighting_set=weighting_set, scale=scale)
+        try:
+            comfort = evaluate_comfort(from_run(run), weighting_set=weighting_set, scale=scale)
+        except InputError as e:
+            if not e.message.startswith("the record is") or run.s is None or not len(run.s):
+                raise
+            # too short a simulated stretch: say which stretch, and what to do about it
+            v = f" at {3.6 * run.speed:.1f} km/h" if run.speed else ""
+            raise InputError(f"comfort of the simulated stretch s = {float(run.s[0]):.1f} .. {float(run.s[-1]):.1f} m"
+                             f"{v}: {e.message}; simulate a longer stretch (--from/--to)", file=e.file) from None
         timings["comfort"] = time.perf_counter() - t
     if do_safety and run.Q is not None:
         from ridequal.safety import evaluate_safety
@@ -766,7 +773,8 @@ def run_job(track_path=None, vehicle_path=None, speed=None, points_path=None, st
     vehicle_path : path-like, optional
         Vehicle definition (TOML); None: the bundled coach.
     speed : float, optional
-        Running speed [m/s]; None: :data:`DEFAULT_SPEED` (85 km/h, the seed paper 001's speed).
+        Running speed [m/s]; None: the track's line speed (lowest over the run), else 85 km/h
+        (:func:`ridequal.simulation.run.default_speed`).
     points_path : path-like, optional
         CSV of floor points (``label,x,y,z`` [m], :func:`read_points`) replacing the vehicle's.
     standard, category : str
@@ -804,9 +812,10 @@ def run_job(track_path=None, vehicle_path=None, speed=None, points_path=None, st
     say = log or (lambda m: None)
     timings: dict[str, float] = {}
     t_start = time.perf_counter()
-    speed = DEFAULT_SPEED if speed is None else float(speed)
-    if not math.isfinite(speed) or speed <= 0:
-        raise InputError(f"speed must be a positive number of m/s, got {speed}", column="speed")
+    if speed is not None:
+        speed = float(speed)
+        if not math.isfinite(speed) or speed <= 0:
+            raise InputError(f"speed must be a positive number of m/s, got {speed}", column="speed")
     if wheelset < 1:
         raise InputError(f"wheelset must be ≥ 1, got {wheelset}", column="wheelset")
     from ridequal.safety import CATEGORIES, resolve_standard
@@ -824,6 +833,11 @@ def run_job(track_path=None, vehicle_path=None, speed=None, points_path=None, st
     bundled_track = track_path is None
     track_path = Path(track_path) if track_path is not None else sample_line_path()
     track = read_track(track_path)
+    speed_source = "given"
+    if speed is None:
+        from ridequal.simulation.run import default_speed
+
+        speed, speed_source = default_speed(track, s_from, s_to)
     vehicle_path = Path(vehicle_path) if vehicle_path is not None else default_vehicle_path()
     vehicle = load_vehicle(vehicle_path)
     points_info = None
@@ -846,7 +860,8 @@ def run_job(track_path=None, vehicle_path=None, speed=None, points_path=None, st
                     "report_wheelset": wheelset}
     if bundled_track:  # said once every input is known to be good, so that an error stays one line
         say(f"No TRACK given: running the bundled sample line {track_path}.")
-    say(f"simulating {vehicle.name} over {track_path} at {speed * 3.6:.1f} km/h ({speed:.3f} m/s)")
+    say(f"simulating {vehicle.name} over {track_path} at {speed * 3.6:.1f} km/h ({speed:.3f} m/s)"
+        + ("" if speed_source == "given" else f": {speed_source}"))
     t = time.perf_counter()
     run = simulate(track, vehicle, speed, s_from=s_from, s_to=s_to, progress=progress, **sim_options)
     timings["simulation"] = time.perf_counter() - t

@@ -120,6 +120,12 @@ def test_complete_methods_from_sines_with_seat_and_backrest():
     assert p["N_VD"] == pytest.approx(3 * math.sqrt(16 * ax ** 2 + 4 * ay ** 2 + azp ** 2) + 5 * ay, rel=1e-4)
     assert set(d["seat_points"]) == {"A1", "D1"} and "A1" not in d["points"]
     assert d["seat_points"]["D1"]["weightings"]["x"] == "Wc"
+    # an axis that is not measured has no value (null), like its percentiles and its zone values: the
+    # overall r.m.s. used to say 0.0, as if measured and zero
+    for lab, gone in (("A1", "x"), ("D1", "y"), ("D1", "z")):
+        sp = d["seat_points"][lab]
+        assert sp[f"a_{gone}_rms"] is None and sp[f"a_{gone}p95"] is None and sp["zones"][0][f"a_{gone}_rms"] is None
+    assert d["seat_points"]["D1"]["a_x_rms"] == pytest.approx(axd, rel=1e-3)
 
 
 def test_continuous_comfort_5s_window_every_second():

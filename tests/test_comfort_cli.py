@@ -93,3 +93,23 @@ def test_sample_flag_and_mapping_file(tmp_path, capsys):
     b = json.loads(capsys.readouterr().out)
     assert b["points"]["P2"]["N_MV"] == a["points"]["P2"]["N_MV"]
     assert main(["comfort"]) == 2 and "FILE or --sample" in capsys.readouterr().err
+
+
+def test_map_names_a_foreign_time_column(tmp_path, capsys):
+    """`--map "Zeit=time,..."` takes a foreign time column: its 200 Hz rate and its 1000 s start are used
+    (before, 'time' was refused as a mapping target, so the offset start and the rate check were lost).
+    Sine record: N_MVx = 6·a_x95 with a_x = 0.1/√2 m/s² at 1 Hz (Wd ≈ 1.01 there) -> 0.43."""
+    fs = 200.0
+    t = 1000.0 + np.arange(int(20 * fs)) / fs
+    data = np.column_stack([t, 0.1 * np.sin(2 * np.pi * t), 0.2 * np.sin(2 * np.pi * t), 0.3 * np.sin(4 * np.pi * t)])
+    p = tmp_path / "foreign.csv"
+    np.savetxt(p, data, delimiter=",", header="Zeit,AccX1,AccY1,AccZ1", comments="", fmt="%.9g")
+    m = "Zeit=time,AccX1=P1.x,AccY1=P1.y,AccZ1=P1.z"
+    assert main(["comfort", str(p), "--map", m, "--json"]) == 0
+    out = capsys.readouterr()
+    d = json.loads(out.out)
+    assert d["fs"] == pytest.approx(200.0) and d["evaluated"]["t_start"] == pytest.approx(1003.0)
+    assert d["points"]["P1"]["N_MVx"] == pytest.approx(6 * 0.1 / np.sqrt(2), rel=0.02)
+    assert "not used" not in out.err
+    assert main(["comfort", str(p), "--map", m, "--fs", "100"]) == 2
+    assert "column 'Zeit'" in capsys.readouterr().err

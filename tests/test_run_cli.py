@@ -246,3 +246,44 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path):
     assert res.returncode == 2 and "Error:" in res.stderr and "Traceback" not in res.stderr
     res = _run(["run", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "o")], tmp_path)
     assert res.returncode == 2 and "missing.csv" in res.stderr and not (tmp_path / "o").exists()
+
+
+def test_too_short_stretch_names_the_stretch_and_the_remedy(tmp_path, capsys):
+    """150 m at 100 km/h is a 5.4 s record, shorter than the 8 s comfort needs (3 s settling + one 5 s
+    block): one error line that names the simulated stretch and says to simulate a longer one (it used to
+    speak of 'the record' only, with no stretch), exit 2, no output folder."""
+    from ridequal.cli.main import main
+    from ridequal.track import ideal_track, write_track
+
+    csv = write_track(ideal_track(400.0, step=0.5), tmp_path / "straight.csv")
+    out = tmp_path / "out"
+    rc = main(["run", str(csv), "--speed", "100", "--from", "100", "--to", "250", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists() and err.count("\n") == 1
+    assert "s = 100.0 .. 250.0 m at 100.0 km/h" in err and "5.402 s long" in err and "--from/--to" in err
+
+
+def test_run_and_simulate_take_the_same_default_speed(tmp_path):
+    # found in acceptance testing: with no --speed, `simulate` used the track's line speed and `run`
+    # always 85 km/h. One rule now (ridequal.simulation.run.default_speed): the lowest line speed
+    # over the run, else 85 km/h.
+    from ridequal.cli.main import main
+    from ridequal.simulation.run import default_speed
+    from ridequal.track import Track, ideal_track, write_track
+
+    base = ideal_track(300.0)
+    tr = Track.from_arrays(base.s, line_speed=np.full(base.s.shape, 80.0 / 3.6))
+    path = tmp_path / "t80.csv"
+    write_track(tr, path)
+    v, how = default_speed(tr)
+    assert abs(v * 3.6 - 80.0) < 1e-9 and "line speed" in how
+    assert abs(default_speed(base)[0] * 3.6 - 85.0) < 1e-12
+    out = tmp_path / "out"
+    rc = main(["run", str(path), "--from", "20", "--to", "260", "--out", str(out), "--quiet", "--json"])
+    assert rc in (0, 3)
+    with h5py.File(out / "run.h5") as f:
+        assert abs(float(f.attrs["speed"]) * 3.6 - 80.0) < 1e-9
+    rc = main(["simulate", str(path), "--from", "20", "--to", "260", "-o", str(tmp_path / "s.h5"), "--quiet"])
+    assert rc == 0
+    with h5py.File(tmp_path / "s.h5") as f:
+        assert abs(float(f.attrs["speed"]) * 3.6 - 80.0) < 1e-9

@@ -224,3 +224,14 @@ process_run(synthetic_run(duration=15.0), {str(out)!r})
     job = process_run(synthetic_run(duration=15.0), out, figures=False, report=False)
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out"]
     assert (out / "run.h5").is_file() and (out / "summary.json").is_file() and job.run_file == out / "run.h5"
+
+
+def test_max_sum_y_value_is_the_magnitude_its_statistic_names(pulse_job):
+    """The pulse pushes wheel 1R outward (Y = −0.9·Q < 0), so (ΣY)2m of wheelset 1 is negative. The summary's
+    max_sum_y says 'maximum of |(ΣY)2m|': its value must be that magnitude (a JSON reader compares it with
+    the limit; a negative value would pass any limit), the sign kept apart in signed_value."""
+    m = pulse_job.summary["safety"]["max_sum_y"]
+    assert m["statistic"] == "maximum of |(ΣY)2m|"
+    assert m["value"] > 0 and m["value"] == pytest.approx(abs(m["signed_value"]))
+    sy = [r for r in pulse_job.summary["verdicts"] if r["criterion"] == "SumY"][0]
+    assert m["value"] >= 0.99 * abs(sy["value"])

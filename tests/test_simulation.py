@@ -216,3 +216,23 @@ def test_contact_table_identity_is_the_same_built_or_cached():
     assert built.source == cached.source
     np.testing.assert_array_equal(built.data, cached.data)
     np.testing.assert_array_equal(built.h, cached.h)
+
+
+@pytest.mark.parametrize("rel, what", [("tests/data/vehicle/two_axle.toml", "CoG must be the longitudinal reference"),
+                                       ("sample_runs/vehicles/six_dof_vertical.toml", "no wheelset")])
+def test_vehicle_the_simulator_cannot_run_is_an_input_error(rel, what, capsys, tmp_path):
+    """A valid vehicle file the simulator cannot run is bad input (exit 2, names the file), not an internal
+    error (exit 1): the two-axle wagon (car-body CoG 1.5 m ahead of x = 0) and the six-DOF vertical model."""
+    from ridequal.cli.main import main
+
+    path = Path(__file__).parent.parent / rel
+    tr = Track.from_arrays(np.arange(0.0, 200.25, 0.25), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(InputError) as ei:
+        simulate(tr, str(path), speed=10.0)
+    assert ei.value.file == str(path) and what in ei.value.message
+    from ridequal.track import write_track
+
+    csv = write_track(tr, tmp_path / "t.csv")
+    out = tmp_path / "run.h5"
+    assert main(["simulate", str(csv), "--vehicle", str(path), "--speed", "40", "-o", str(out), "--quiet"]) == 2
+    assert not out.exists() and what in capsys.readouterr().err

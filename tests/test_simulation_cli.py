@@ -242,3 +242,41 @@ def test_bundled_coach_mirrored_track_gives_mirrored_forces():
     np.testing.assert_allclose(r1.Q[0::2], r2.Q[1::2], rtol=1e-6, atol=1e-2)
     np.testing.assert_allclose(r1.Y[0::2], -r2.Y[1::2], rtol=1e-6, atol=1e-2)
     np.testing.assert_allclose(r1.wheelset_y, -r2.wheelset_y, atol=1e-9)
+
+
+def test_pinched_wheelset_error_names_where_it_happened_and_run_exits_2(tmp_path, capsys):
+    """A 44 mm gauge narrowing (each rail 22 mm inward, beyond the ±20 mm contact table of a centred
+    wheelset) from s = 249.8 m (ramp 248–250 m) pinches the leading wheelset (x = +10.78 m) when the car-body
+    centre is at about 249.8 − 10.78 = 239.0 m. The message used to give the end of the 2 s integration chunk (up to
+    55 m later at 100 km/h); it must name the position within a few metres. `ridequal run` reports it
+    like `ridequal simulate` (exit 2, one line, nothing written), not as an internal error (exit 1)."""
+    from ridequal.errors import SimulationError
+    from ridequal.simulation.run import simulate
+    from ridequal.track import write_track
+    from ridequal.track.core import Track
+
+    s = np.arange(0.0, 500.25, 0.25)
+    narrow = np.interp(s, [0, 248, 250, 500], [0, 0, 22e-3, 22e-3])
+    tr = Track.from_arrays(s, 0.0, 0.0, 0.0, 0.0, -narrow, narrow)
+    with pytest.raises(SimulationError) as ei:
+        simulate(tr, None, 100 / 3.6, s_from=150.0, s_to=400.0)
+    msg = str(ei.value)
+    pos = float(msg.split(" at s = ")[1].split(" m")[0])
+    assert "wheelset1" in msg and 236.0 <= pos <= 242.0, msg
+    csv = write_track(tr, tmp_path / "pinch.csv")
+    out = tmp_path / "out"
+    rc = main(["run", str(csv), "--speed", "100", "--from", "150", "--to", "400", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    line = _one_error_line(err)
+    assert "left the tabulated contact range" in line and "internal error" not in line
+
+
+def test_reversed_range_says_from_must_be_below_to(tmp_path, capsys):
+    """--from 500 --to 300 on a 1000 m track: both ends are on the track, so the error must say that the
+    range is reversed (it used to say the centre 'must run within [10.78, 989.22] m', which both ends do)."""
+    csv = _write_track(tmp_path / "t.csv", 1000.0)
+    out = tmp_path / "run.h5"
+    assert main(["simulate", str(csv), "--from", "500", "--to", "300", "-o", str(out), "--quiet"]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert "must end after it starts" in line and "must run within" not in line and not out.exists()

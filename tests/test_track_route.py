@@ -174,3 +174,27 @@ def test_route_plus_irregularity_file(tmp_path, capsys):
     out2 = tmp_path / "t2.csv"
     assert main(["track", "synth", str(route), "--irregularities", str(short), "-o", str(out2)]) == 2
     assert not out2.exists() and "cover" in capsys.readouterr().err
+
+
+def test_psd_override_keeps_route_seed_and_band(tmp_path):
+    """`--psd` replaces only the route's spectrum: its seed and band stay (CLI help: 'default: the route's')."""
+    from ridequal.track.synth import synthesize
+
+    p = write(tmp_path, ROUTE + '\n[irregularities]\npsd = "erri_b176_low"\nseed = 5\nband = [3.0, 100.0]\n')
+    t = build_track(p, psd="fra_5")
+    ref = synthesize(t.n, t.step, "fra_5", seed=5, band=(3.0, 100.0))
+    assert np.allclose(t.vert_left, ref["vert_left"]) and np.allclose(t.lat_right, ref["lat_right"])
+
+
+def test_cli_synth_comment_names_the_irregularities_used(tmp_path, capsys):
+    """The header comment of a synthesised file states the spectrum, seed and band actually used."""
+    from ridequal.cli.main import main
+
+    p = write(tmp_path, ROUTE + '\n[irregularities]\npsd = "erri_b176_low"\nseed = 5\nband = [3.0, 100.0]\n')
+    out = tmp_path / "t.csv"
+    assert main(["track", "synth", str(p), "--psd", "fra_4", "-o", str(out), "--quiet"]) == 0
+    assert "# irregularities: fra_4 seed 5 band 3-100 m" in out.read_text().splitlines()[:5]
+    flat = write(tmp_path, ROUTE, name="flat.toml")
+    assert main(["track", "synth", str(flat), "-o", str(out), "--quiet"]) == 0
+    head = out.read_text().splitlines()[:5]
+    assert any(line.startswith("# irregularities: none") for line in head)

@@ -110,3 +110,19 @@ def test_cli_synth_error_writes_nothing(tmp_path, capsys):
     assert not out.exists()
     err = capsys.readouterr().err
     assert f"{route}:6: column 'element[1].length'" in err
+
+
+def test_cli_synth_never_writes_a_file_read_track_refuses(tmp_path, capsys):
+    """FRA class 1 over 2-200 m reaches > 100 mm of alignment (seed 2, 600 m): synth used to write it with
+    exit 0 and every later command refused the file; now synth itself stops (exit 2, nothing written),
+    and a file it does write is always readable."""
+    from ridequal.track import read_track
+
+    out = tmp_path / "fra1.csv"
+    assert main(["track", "synth", "--length", "600", "--psd", "fra_1", "--seed", "2", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    assert "beyond the 100 mm" in err and "narrower band" in err and err.count("\n") == 1
+    assert main(["track", "synth", "--length", "600", "--psd", "fra_1", "--seed", "2", "--band", "2,25",
+                 "-o", str(out), "--quiet"]) == 0
+    assert read_track(out).n == 1201

@@ -37,7 +37,8 @@ def _is_hdf5(path: Path) -> bool:
 @click.option("--fs", default=None, type=float, help="Sampling rate [Hz] (CSV without a time column; checked against one).")
 @click.option("--units", default="m/s2", show_default=True, help="Unit of the CSV accelerations: m/s2 or g.")
 @click.option("--map", "mapping", default=None,
-              help='Foreign column names, "AccX1=P1.x,AccY1=P1.y,..." or @FILE with one NAME=P1.x per line.')
+              help='Foreign column names, "Zeit=time,AccX1=P1.x,AccY1=P1.y,..." or @FILE with one NAME=P1.x '
+                   '(or NAME=time) per line.')
 @click.option("--out", "out", default=None, type=click.Path(file_okay=False, path_type=Path),
               help="Folder for CSV tables, comfort.json and the Cc(t) figure (written atomically).")
 @json_option

@@ -83,7 +83,8 @@ def format_summary(summary: dict) -> list[str]:
 @click.argument("track", required=False, type=click.Path(dir_okay=False))
 @click.option("--vehicle", "vehicle", type=click.Path(dir_okay=False), default=None,
               help="Vehicle definition (TOML); default: the bundled coach.")
-@click.option("--speed", type=float, default=85.0, show_default=True, help="Running speed [km/h].")
+@click.option("--speed", type=float, default=None,
+              help="Running speed [km/h]; default the track's line speed (lowest over the run), else 85 km/h.")
 @click.option("--points", "points", type=click.Path(dir_okay=False), default=None,
               help="CSV of floor points (label,x,y,z [m], car-body frame) replacing the vehicle's.")
 @click.option("--standard", default="en14363-2016", show_default=True,
@@ -113,18 +114,23 @@ def run(track, vehicle, speed, points, standard, category, out, s_from, s_to, we
     """
     import math
 
+    from ridequal.errors import InputError, SimulationError
     from ridequal.pipeline import run_job
 
-    if not math.isfinite(speed) or speed <= 0:
+    if speed is not None and (not math.isfinite(speed) or speed <= 0):
         raise click.BadParameter(f"{speed:g} km/h; expected a positive speed in km/h", param_hint="--speed")
     progress = Progress("simulating", quiet=quiet)
     try:
         with _sigterm_as_interrupt():
-            result = run_job(track_path=track, vehicle_path=vehicle, speed=speed / 3.6, points_path=points,
+            result = run_job(track_path=track, vehicle_path=vehicle, speed=None if speed is None else speed / 3.6, points_path=points,
                              standard=standard, category=category, out_dir=out, progress=progress,
                              s_from=s_from, s_to=s_to, wheelset=wheelset, weighting_set=weighting_set,
                              scale=scale,
                              log=None if quiet else (lambda m: info(m)))
+    except SimulationError as e:
+        # a derailment or a pinched wheelset is a property of these inputs, as in `ridequal simulate`
+        at = "" if speed is None else f"at {speed:.1f} km/h: "
+        raise InputError(f"{at}{e}", file=track) from None
     finally:
         progress.close()
     if as_json:

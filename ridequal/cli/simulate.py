@@ -8,8 +8,6 @@ import click
 
 from ridequal.cli.common import EXIT_OK, Progress, RidequalCommand, emit_json, info, json_option, quiet_option
 
-DEFAULT_SPEED_KMH = 85.0
-
 
 @click.command("simulate", cls=RidequalCommand,
                epilog="\b\nExamples:\n  ridequal simulate track.csv --speed 85 -o run.h5\n"
@@ -42,7 +40,7 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
 
     from ridequal.errors import InputError, SimulationError
     from ridequal.runfile import write_run
-    from ridequal.simulation.run import check_inputs
+    from ridequal.simulation.run import check_inputs, default_speed
     from ridequal.simulation.run import simulate as _simulate
     from ridequal.track import read_track
 
@@ -58,15 +56,7 @@ def simulate(track, vehicle, speed, friction, fs_out, dt, s_from, s_to, output, 
     if vehicle is not None:
         vehicle = load_vehicle(vehicle)
     if speed is None:
-        if tr.line_speed is not None and np.all(np.isfinite(tr.line_speed)) and np.min(tr.line_speed) > 0:
-            lo = tr.s[0] if s_from is None else s_from
-            hi = tr.s[-1] if s_to is None else s_to
-            sel = (tr.s >= lo) & (tr.s <= hi)
-            v = float(np.min(tr.line_speed[sel] if np.any(sel) else tr.line_speed))
-            how = "the track's line speed (lowest over the run)"
-        else:
-            v = DEFAULT_SPEED_KMH / 3.6
-            how = "default; the track has no line speed"
+        v, how = default_speed(tr, s_from, s_to)
     else:
         v = speed / 3.6
         how = "--speed"

@@ -197,8 +197,8 @@ def plot(file, output, s_from, s_to, strict, flips, shifts, as_json):
 @click.option("--length", type=float, default=None, help="Length of a straight track [m] (without ROUTE).")
 @click.option("--step", type=float, default=0.5, show_default=True, help="Grid step [m] (without ROUTE).")
 @click.option("--psd", default=None,
-              help="Spectrum: erri_b176_low, erri_b176_high, fra_1 .. fra_6 (default: the route's, else "
-                   "erri_b176_low).")
+              help="Spectrum: erri_b176_low, erri_b176_high, fra_1 .. fra_6 (default: the route's; "
+                   "a straight --length track: erri_b176_low).")
 @click.option("--seed", type=int, default=None, help="Random seed (default: the route's, else 1).")
 @click.option("--band", default=None, metavar="LMIN,LMAX",
               help="Wavelength band [m] (default: the route's, else 2,200).")
@@ -228,9 +228,17 @@ def synth(route, length, step, psd, seed, band, irr_file, ideal, output, as_json
     if route is not None and length is not None:
         raise click.UsageError("give ROUTE or --length, not both")
     comments = []
+    used = None  # the irregularity source actually used (for the file's comment line)
     if route is not None:
-        t = build_track(Path(route), psd=psd, seed=seed, band=b, irregularity_file=irr_file, ideal=ideal)
+        from ridequal.track.route import irregularity_spec, read_route
+
+        r = read_route(Path(route))
+        t = build_track(r, psd=psd, seed=seed, band=b, irregularity_file=irr_file, ideal=ideal)
         comments.append(f"made by ridequal track synth from {Path(route).name}")
+        spec = irregularity_spec(r, psd=psd, seed=seed, band=b, irregularity_file=irr_file)
+        if not ideal and "file" not in spec:
+            used = ((spec["psd"], spec.get("seed", 1), tuple(spec.get("band", DEFAULT_BAND)))
+                    if "psd" in spec else "none")
     else:
         if length is None:
             raise click.UsageError("give ROUTE or --length")
@@ -261,12 +269,14 @@ def synth(route, length, step, psd, seed, band, irr_file, ideal, output, as_json
                                  band=b or DEFAULT_BAND)
             except ValueError as e:
                 raise InputError(f"{e} (choose --band LMIN,LMAX within the --length)") from None
+            used = (psd or "erri_b176_low", 1 if seed is None else seed, b or DEFAULT_BAND)
         t = Track.from_arrays(s, 0.0, 0.0, irr["vert_left"], irr["vert_right"], irr["lat_left"],
                               irr["lat_right"], name=f"straight {length:g} m")
         comments.append(f"straight track, {length:g} m")
-    if not ideal and irr_file is None:
-        comments.append(f"irregularities: {psd or 'route/default'} seed {seed if seed is not None else 'route/default'} "
-                        f"band {list(b) if b else 'route/default'} m")
+    if used == "none":
+        comments.append("irregularities: none (the route has no [irregularities] spectrum)")
+    elif used is not None:
+        comments.append(f"irregularities: {used[0]} seed {used[1]} band {used[2][0]:g}-{used[2][1]:g} m")
     out = write_track(t, output, comments=comments)
     from ridequal.runfile import file_sha256
 

@@ -16,10 +16,10 @@ from ridequal.cli.common import (
 
 
 @click.command("stability", cls=RidequalCommand,
-               epilog="Example: ridequal vehicle stability coach.toml --conicity 0.1,0.2,0.3\n\n"
-                      "Example: ridequal vehicle stability --geometry flat   (the physics of 'vehicle modes')"
-                      "\n\n"
-                      "Example: ridequal vehicle stability --nonlinear --json   (the bundled coach)")
+               epilog="\b\nExamples:\n"
+                      "  ridequal vehicle stability coach.toml --conicity 0.1,0.2,0.3\n"
+                      "  ridequal vehicle stability --geometry flat    # as 'vehicle modes'\n"
+                      "  ridequal vehicle stability --nonlinear --json")
 @click.argument("file", required=False, metavar="[FILE]")
 @click.option("--conicity", default="0.2", show_default=True,
               help="Equivalent conicity λ (EN 15302) of the linear analysis; a comma-separated list is "

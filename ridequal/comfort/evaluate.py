@@ -305,7 +305,8 @@ class ComfortAccumulator:
             bl = [blocks3[i, j] if pres[j] else np.full(n_blocks, np.nan) for j in range(3)]
             cl = [cc3[i, j] if pres[j] else np.full(cc3.shape[-1], np.nan) for j in range(3)]
             weights = {a: self.wname.get((i, j)) for j, a in enumerate(AXES)}
-            summary = self._summary(bl, rms3[i], pres, (0, n_blocks), blk_sq3[i], blk_cnt, self.places[i])
+            rms_i = [float(rms3[i, j]) if pres[j] else None for j in range(3)]  # None: axis not measured
+            summary = self._summary(bl, rms_i, pres, (0, n_blocks), blk_sq3[i], blk_cnt, self.places[i])
             summary["weightings"] = weights
             if self.places[i] == "P":
                 summary["Cc_max"] = {a: (float(np.max(cl[j])) if pres[j] and cl[j].size else None)

@@ -106,8 +106,10 @@ def parse_mapping(text: str | None) -> dict[str, str]:
         if "=" not in part:
             raise InputError(f"mapping entry {part!r} is not of the form FOREIGN=P1.x")
         k, v = (s.strip() for s in part.split("=", 1))
-        if not _COL_RE.match(v):
-            raise InputError(f"mapping target {v!r} is not of the form <point>.<axis> (e.g. P1.x)")
+        if v.lower() in TIME_NAMES:
+            v = "time"  # FOREIGN=time names the time column [s]
+        elif not _COL_RE.match(v):
+            raise InputError(f"mapping target {v!r} is not of the form <point>.<axis> (e.g. P1.x) or 'time'")
         if k in out:
             raise InputError(f"column {k!r} is mapped twice")
         out[k] = v
@@ -170,7 +172,17 @@ def read_acceleration_csv(path: str | os.PathLike, *, fs: float | None = None, u
         if k not in seen:
             raise InputError(f"the mapped column is not in the header (columns: {', '.join(header)})",
                              file=path, line=1, column=k)
-    # time column
+    # time column (also through the mapping: FOREIGN=time)
+    mapped_time = [k for k, v in mapping.items() if v == "time"]
+    if len(mapped_time) > 1:
+        raise InputError(f"more than one column mapped to time ({', '.join(mapped_time)})", file=path, line=1,
+                         column=mapped_time[1])
+    if mapped_time:
+        if time_column is not None and time_column != mapped_time[0]:
+            raise InputError(f"time column given twice ({time_column!r} and, through the mapping, "
+                             f"{mapped_time[0]!r})", file=path, line=1, column=mapped_time[0])
+        time_column = mapped_time[0]
+        del mapping[mapped_time[0]]
     tcol = None
     if time_column is not None:
         if time_column not in seen:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ridequal.errors import InputError, SimulationError
+from ridequal.errors import InputError, ModelError, SimulationError
 from ridequal.simulation.model import (
     build_model,
     floor_columns,
@@ -87,6 +87,32 @@ def contact_tables_for(vehicle, assembly):
                                        inclination=key[5])
         out.append(cache[key])
     return out
+
+
+DEFAULT_SPEED = 85.0 / 3.6  #: [m/s] speed when neither the user nor the track gives one (seed paper 001)
+
+
+def default_speed(track, s_from=None, s_to=None):
+    """The running speed when none is given: the track's line speed (the lowest over the run), else 85 km/h.
+
+    Parameters
+    ----------
+    track : Track
+    s_from, s_to : float, optional
+        Range of the car-body centre [m]; default the whole track.
+
+    Returns
+    -------
+    (speed [m/s], how): ``how`` says where the speed came from, for the user.
+    """
+    ls = getattr(track, "line_speed", None)
+    if ls is not None and np.all(np.isfinite(ls)) and np.min(ls) > 0:
+        s = np.asarray(track.s, dtype=float)
+        lo = s[0] if s_from is None else s_from
+        hi = s[-1] if s_to is None else s_to
+        sel = (s >= lo) & (s <= hi)
+        return float(np.min(ls[sel] if np.any(sel) else ls)), "the track's line speed (lowest over the run)"
+    return DEFAULT_SPEED, "default 85 km/h; the track has no line speed"
 
 
 def check_inputs(speed: float, friction: float, fs_out: float, dt: float | None):
@@ -190,7 +216,13 @@ def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_fro
     assembly = vehicle.assemble() if hasattr(vehicle, "assemble") else vehicle
     if tables is None:
         tables = contact_tables_for(vehicle, assembly)
-    model = build_model(assembly, list(tables) if isinstance(tables, (list, tuple)) else [tables])
+    try:
+        model = build_model(assembly, list(tables) if isinstance(tables, (list, tuple)) else [tables])
+    except ModelError as e:
+        # a valid vehicle definition the simulator cannot run (no wheelset, car-body CoG off x = 0, ...):
+        # bad input for a simulation, named by the vehicle file, not an internal error
+        raise InputError(f"the simulator cannot run this vehicle: {e}",
+                         file=getattr(vehicle, "path", None)) from None
     static_contact(model, contact_damping, CREEP_MODELS[creep] | ROLLING[rolling] | SPIN[spin], float(friction))
     ts = np.asarray(track.s, dtype=float)
     x_front = float(np.max(model.body_x))
@@ -203,7 +235,10 @@ def prepare(track, vehicle, speed, *, friction=0.4, fs_out=500.0, dt=None, s_fro
                          f"({x_front - x_rear:g} m between its end wheelsets)", file=where)
     s_from = lo if s_from is None else float(s_from)
     s_to = hi if s_to is None else float(s_to)
-    if s_from < lo - 1e-9 or s_to > hi + 1e-9 or s_to <= s_from:
+    if s_to <= s_from:
+        raise InputError(f"the run must end after it starts: got from {s_from:g} to {s_to:g} m (--from < --to)",
+                         file=where)
+    if s_from < lo - 1e-9 or s_to > hi + 1e-9:
         raise InputError(f"the car-body centre must run within [{lo:g}, {hi:g}] m of this track (every "
                          f"wheelset on it); got from {s_from:g} to {s_to:g} m", file=where)
     duration = (s_to - s_from) / speed
@@ -282,25 +317,47 @@ def integrate_prepared(p, q0=None, qd0=None, progress=None, chunk_seconds=2.0):
     while done < nsteps:
         k = min(chunk, nsteps - done)
         ta = time.perf_counter()
+        q_save, qd_save = q.copy(), qd.copy()
         rc = kernel.integrate(q, qd, done, k, **common, **args)
         if first is None:
             first = time.perf_counter() - ta
         if rc != 0:
-            s_bad = p["s_from"] + p["speed"] * p["dt"] * (done + k)
+            # the chunk ends up to chunk_seconds after the event: repeat it one step at a time from its
+            # start to name the position where it happened
+            q[:], qd[:] = q_save, qd_save
+            j = 0
+            while j < k:
+                rc_j = kernel.integrate(q, qd, done + j, 1, **common, **args)
+                if rc_j != 0:
+                    rc = rc_j
+                    break
+                j += 1
+            s_bad = p["s_from"] + p["speed"] * p["dt"] * (done + min(j + 1, k))
             if rc == 3:
                 ws = [int(model.bd[b, 1]) for b in model.ws_body]
-                w = int(np.argmax([abs(q[i]) for i in ws]))
+                # the wheelset that left its table: the largest displacement relative to its own rails
+                gr = p["grid"]
+                gx = gr.s0 + gr.ds * np.arange(gr.n)
+                rel = []
+                for b, i in zip(model.ws_body, ws, strict=True):
+                    sw = s_bad + float(model.body_x[b])
+                    rel.append(max(abs(q[i] - np.interp(sw, gx, gr.irr[2])),
+                                   abs(q[i] - np.interp(sw, gx, gr.irr[3]))))
+                w = int(np.argmax(rel))
                 lim = -float(model.tab_u0[model.ws_tab[w]])
                 raise SimulationError(f"a wheelset left the tabulated contact range (more than {1e3 * lim:.0f} mm "
                                       f"from its rail; {model.ws_names[w]} is {1e3 * q[ws[w]]:+.1f} mm from the "
-                                      f"centreline) before s = {s_bad:.1f} m: flange climbing / derailment, or a "
+                                      f"centreline) at s = {s_bad:.1f} m (car-body centre; the wheelset at "
+                                      f"{s_bad + float(model.body_x[model.ws_body[w]]):.1f} m): flange "
+                                      "climbing / derailment, or a "
                                       "wheelset pinched by a gauge narrower than its flange clearance (the rails "
                                       "are rigid)")
             what = ""
             bad = [i for i in range(n) if not (abs(q[i]) < 1e3 and abs(qd[i]) < 1e6)]
             if bad:
                 what = f" ({model.dof_names[bad[0]]} = {q[bad[0]]:.3g}, rate {qd[bad[0]]:.3g})"
-            raise SimulationError(f"the simulation diverged before s = {s_bad:.1f} m{what} (code {rc}); "
+            raise SimulationError(f"the simulation diverged at s = {s_bad:.1f} m (car-body centre){what} "
+                                  f"(code {rc}); "
                                   "check the vehicle definition and the speed")
         done += k
         if progress is not None:

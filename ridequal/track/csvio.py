@@ -467,8 +467,16 @@ def write_track(track: Track, path, comments=()) -> Path:
     """Write ``track`` as CSV to ``path`` atomically (see :func:`track_csv_text`)."""
     from ridequal.io.atomic import atomic_open
 
-    text = track_csv_text(track, comments)
     path = Path(path)
+    for c in PER_RAIL:  # never write a file that read_track refuses (e.g. synthetic FRA class 1 track)
+        a = _fmt(getattr(track, c) * 1e3, 2)
+        big = np.abs(a) > MAX_IRREGULARITY_MM
+        if big.any():
+            i = int(np.argmax(np.abs(a)))
+            raise InputError(f"{a[i]:g} mm at s = {track.s[i]:g} m is beyond the {MAX_IRREGULARITY_MM:g} mm "
+                             "a track file may hold; for synthetic irregularities choose a narrower band "
+                             "(smaller LMAX) or a better track class", file=path, column=c)
+    text = track_csv_text(track, comments)
     with atomic_open(path, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(text)
     umask = os.umask(0)

@@ -352,6 +352,27 @@ def expand_elements(elements: list[Element], step: float = 0.5, start: float = 0
     return {"s": s, "curvature": curvature, "cant": cant, "line_speed": line_speed, "table": table}
 
 
+def irregularity_spec(route: Route, *, psd: str | None = None, seed: int | None = None,
+                      band: tuple[float, float] | None = None, irregularity_file=None) -> dict:
+    """The irregularity source :func:`build_track` uses: the route's ``[irregularities]`` with overrides.
+
+    A ``psd`` given replaces the route's spectrum (and file) but keeps its ``seed`` and ``band`` unless
+    those are given too; an ``irregularity_file`` replaces everything. Returns a dict with ``psd``,
+    ``seed``, ``band`` [m] or ``file`` (empty: no irregularities).
+    """
+    spec = dict(route.irregularities or {})
+    if psd is not None:
+        spec.pop("file", None)
+        spec["psd"] = psd
+    if irregularity_file is not None:
+        spec = {"file": str(irregularity_file)}
+    if seed is not None:
+        spec["seed"] = seed
+    if band is not None:
+        spec["band"] = list(band)
+    return spec
+
+
 def build_track(route: Route | str | Path, *, psd: str | None = None, seed: int | None = None,
                 band: tuple[float, float] | None = None, irregularity_file=None, ideal: bool = False,
                 progress=None) -> Track:
@@ -368,9 +389,9 @@ def build_track(route: Route | str | Path, *, psd: str | None = None, seed: int 
     psd : str, optional
         Spectrum name (``erri_b176_low``, ``erri_b176_high``, ``fra_1`` … ``fra_6``).
     seed : int, optional
-        Random seed (default 1).
+        Random seed (default: the route's, else 1).
     band : (float, float), optional
-        Wavelength band [m] (default :data:`ridequal.track.synth.DEFAULT_BAND`).
+        Wavelength band [m] (default: the route's, else :data:`ridequal.track.synth.DEFAULT_BAND`).
     irregularity_file : path, optional
     ideal : bool
     """
@@ -381,15 +402,7 @@ def build_track(route: Route | str | Path, *, psd: str | None = None, seed: int 
     n = s.size
     zeros = np.zeros(n)
     irr = {c: zeros for c in ("vert_left", "vert_right", "lat_left", "lat_right")}
-    spec = dict(route.irregularities or {})
-    if psd is not None:
-        spec = {"psd": psd}
-    if irregularity_file is not None:
-        spec = {"file": str(irregularity_file)}
-    if seed is not None:
-        spec["seed"] = seed
-    if band is not None:
-        spec["band"] = list(band)
+    spec = irregularity_spec(route, psd=psd, seed=seed, band=band, irregularity_file=irregularity_file)
     if not ideal and "file" in spec:
         from ridequal.track.csvio import read_track
 
