@@ -141,3 +141,27 @@ def test_zones_cover_track_without_gaps():
     # transition section of one step
     assert [z.zone for z in zs if not z.transition] == ["1", "2", "1", "4", "1"]
     assert all(z.length == 0.5 for z in zs if z.transition)
+
+
+def test_info_takes_each_curve_at_its_own_line_speed(tmp_path, capsys):
+    # found in acceptance testing: without --speed, `track info` took every curve at the file's highest
+    # line speed (a curve on an 80 km/h stretch showed 136 mm instead of its 51 mm). Hand check
+    # (vehicle.md §4): h_d = 2b0·V²/(g·R) − h; R = 500 m, h = 100 mm: at 80 km/h 1.5·22.222²/(9.80665·500)
+    # − 0.100 = 0.0511 m; at 100 km/h 1.5·27.778²/(9.80665·500) − 0.100 = 0.1361 m.
+    import json
+
+    from ridequal.cli.main import main
+    from ridequal.track import Track, ideal_track, write_track
+
+    base = ideal_track(1200.0, radius=500.0, cant=0.100, transition=60.0, lead_in=400.0)
+    ls = np.where(base.s < 300.0, 100.0, 80.0) / 3.6
+    tr = Track.from_arrays(base.s, curvature=base.curvature, cant=base.cant, line_speed=ls)
+    path = tmp_path / "t.csv"
+    write_track(tr, path)
+    assert main(["track", "info", str(path), "--json"]) == 0
+    (c,) = json.loads(capsys.readouterr().out)["curves"]
+    assert abs(c["speed_kmh"] - 80.0) < 1e-9
+    assert abs(c["cant_deficiency"] - 0.0511) < 2e-4
+    assert main(["track", "info", str(path), "--speed", "100", "--json"]) == 0
+    (c,) = json.loads(capsys.readouterr().out)["curves"]
+    assert abs(c["cant_deficiency"] - 0.1361) < 2e-4

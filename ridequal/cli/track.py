@@ -72,10 +72,17 @@ def track_summary(t, speed: float | None) -> dict:
     for c in t.curves():
         d = c.to_dict()
         d["transition_in"] = c.transition_in
-        if speed is not None:
+        v_c = speed
+        if v_c is None and t.line_speed is not None:
+            # each curve at its own line speed (the lowest over the curve), not at the file's highest
+            sel = (t.s >= c.s_start) & (t.s <= c.s_end)
+            v_c = float(np.min(t.line_speed[sel])) if np.any(sel) else None
+        if v_c is not None:
             mid = 0.5 * (c.s_circ_start + c.s_circ_end)
-            d["cant_deficiency"] = float(t.cant_deficiency(speed, mid))
-            d["uncompensated_acceleration"] = float(t.uncompensated_acceleration(speed, mid, signed=False))
+            d["speed"] = v_c
+            d["speed_kmh"] = v_c * 3.6
+            d["cant_deficiency"] = float(t.cant_deficiency(v_c, mid))
+            d["uncompensated_acceleration"] = float(t.uncompensated_acceleration(v_c, mid, signed=False))
         curves.append(d)
     zones: dict[str, float] = {}
     for z in t.test_zones():
@@ -110,7 +117,7 @@ def track_summary(t, speed: float | None) -> dict:
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--speed", type=float, default=None, metavar="KMH",
               help="Speed [km/h] for the cant deficiency and uncompensated acceleration of each curve "
-                   "(default: the maximum line speed of the file, if it has one).")
+                   "(default: each curve at its own line speed, if the file has one).")
 @_read_options
 @json_option
 def info_cmd(file, speed, strict, flips, shifts, as_json):
@@ -118,15 +125,12 @@ def info_cmd(file, speed, strict, flips, shifts, as_json):
 
     FILE is a track CSV (or a route TOML, expanded with its [irregularities]).
     """
-    import numpy as np
 
     t = _load(file, strict, flips, shifts)
     if speed is not None and not (0 < speed <= 500):
         raise click.BadParameter(f"expected 0 < KMH <= 500, got {speed:g}", param_hint="--speed")
     v = None if speed is None else speed / 3.6
-    if v is None and t.line_speed is not None:
-        v = float(np.max(t.line_speed))
-    summary = track_summary(t, v)
+    summary = track_summary(t, v)  # without --speed: each curve at its own line speed
     for w in t.warnings:
         warn(w)
     if as_json:
@@ -142,19 +146,24 @@ def info_cmd(file, speed, strict, flips, shifts, as_json):
         e(f"line speed {ls['min_kmh']:.0f} .. {ls['max_kmh']:.0f} km/h")
     e(f"curves     {len(summary['curves'])}")
     if summary["curves"]:
-        hd = v is not None
+        hd = all("cant_deficiency" in c for c in summary["curves"])
         head = f"  {'#':>2} {'s_start':>8} {'s_end':>8} {'radius':>9} {'cant':>6} {'L_in':>6} {'L_circ':>7} {'L_out':>6}"
         if hd:
-            head += f" {'h_d':>6} {'a_nc':>6}"
-        e(head + ("" if not hd else f"   (at {v:.2f} m/s = {v * 3.6:.1f} km/h)"))
+            head += f" {'V':>6} {'h_d':>6} {'a_nc':>6}"
+        note = ""
+        if hd:
+            note = (f"   (at {v:.2f} m/s = {v * 3.6:.1f} km/h)" if v is not None
+                    else "   (each curve at its line speed)")
+        e(head + note)
         e(f"  {'':>2} {'m':>8} {'m':>8} {'m':>9} {'mm':>6} {'m':>6} {'m':>7} {'m':>6}"
-          + (f" {'mm':>6} {'m/s2':>6}" if hd else ""))
+          + (f" {'km/h':>6} {'mm':>6} {'m/s2':>6}" if hd else ""))
         for i, c in enumerate(summary["curves"], 1):
             row = (f"  {i:>2} {c['s_start']:8.1f} {c['s_end']:8.1f} {c['radius']:9.1f} {c['cant'] * 1e3:6.0f} "
                    f"{c['transition_in']:6.1f} {c['s_circ_end'] - c['s_circ_start']:7.1f} "
                    f"{c['transition_out']:6.1f}")
             if hd:
-                row += f" {c['cant_deficiency'] * 1e3:6.0f} {c['uncompensated_acceleration']:6.2f}"
+                row += (f" {c['speed_kmh']:6.1f} {c['cant_deficiency'] * 1e3:6.0f} "
+                        f"{c['uncompensated_acceleration']:6.2f}")
             e(row)
     e("test zones " + ", ".join(f"zone {z}: {L:.0f} m" for z, L in summary["zone_lengths"].items()))
     e("irregularity standard deviation [mm] per EN 13848 band (D3: 70-150 m vertical, 70-200 m lateral):")
