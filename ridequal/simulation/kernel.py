@@ -378,7 +378,8 @@ def integrate(q, qd, step0, nsteps, dt, s_start, V, g, mu, creep_model,
     ``step0``; every ``n_sub``-th global step the state is sampled into the output arrays at column
     ``(step // n_sub) − out0``. Returns 0; 1 if the state became non-finite (diverged); 2 when a sample
     index falls outside the output arrays; 3 when a wheelset left the tabulated contact range
-    (|y| beyond the table: flange climbing, derailment)."""
+    (a wheel more than the table range from its own rail: flange climbing, derailment, or a wheelset
+    pinched by a narrow gauge)."""
     n = q.shape[0]
     nw = ws_body.shape[0]
     npnt = fl_jac.shape[0]
