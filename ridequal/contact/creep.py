@@ -188,6 +188,14 @@ def kalker_linear(xi_x, xi_y, spin, a, b, c11, c22, c23, G, c33=0.0):
     return np.asarray(Fx, float), np.asarray(Fy, float), np.asarray(Mz, float)
 
 
+def _saturation_inputs(Fx, Fy, mu, N):
+    """Arrays Fx, Fy [N], the limit μ·N [N] (0 where N ≤ 0) and |F_lin| [N] shared by the saturation laws."""
+    Fx = np.asarray(Fx, float)
+    Fy = np.asarray(Fy, float)
+    muN = np.asarray(mu, float) * np.maximum(np.asarray(N, float), 0.0)
+    return Fx, Fy, muN, np.hypot(Fx, Fy)
+
+
 def saturate_shen_hedrick_elkins(Fx, Fy, mu, N):
     """Saturate linear creep forces to μ·N (Shen, Hedrick & Elkins 1983).
 
@@ -213,11 +221,7 @@ def saturate_shen_hedrick_elkins(Fx, Fy, mu, N):
     Z.Y. Shen, J.K. Hedrick, J.A. Elkins, A comparison of alternative creep force models for rail
     vehicle dynamic analysis, Proc. 8th IAVSD Symposium, 1983, pp. 591–605.
     """
-    Fx = np.asarray(Fx, float)
-    Fy = np.asarray(Fy, float)
-    N = np.asarray(N, float)
-    muN = np.asarray(mu, float) * np.maximum(N, 0.0)
-    F = np.hypot(Fx, Fy)
+    Fx, Fy, muN, F = _saturation_inputs(Fx, Fy, mu, N)
     with np.errstate(divide="ignore", invalid="ignore"):
         u = np.where(muN > 0, F / np.where(muN > 0, muN, 1.0), 0.0)
         Fs = np.where(u < 3.0, muN * (u - u * u / 3.0 + u**3 / 27.0), muN)
@@ -240,11 +244,7 @@ def saturate_polach(Fx, Fy, mu, N, k_A: float = 1.0, k_S: float = 1.0):
     728–739; O. Polach, Creep forces in simulations of traction vehicles running on adhesion limit,
     Wear 258 (2005) 992–1000, eqs. (11)–(14).
     """
-    Fx = np.asarray(Fx, float)
-    Fy = np.asarray(Fy, float)
-    N = np.asarray(N, float)
-    muN = np.asarray(mu, float) * np.maximum(N, 0.0)
-    F = np.hypot(Fx, Fy)
+    Fx, Fy, muN, F = _saturation_inputs(Fx, Fy, mu, N)
     with np.errstate(divide="ignore", invalid="ignore"):
         e = np.where(muN > 0, 0.25 * np.pi * F / np.where(muN > 0, muN, 1.0), 0.0)
         ka = k_A * e
